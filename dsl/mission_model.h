@@ -1,0 +1,179 @@
+// MissionModel: the checked intermediate representation of a mission, the input of both engines
+// (the interpreter and the generated Boost.MSM machine), the DOT exporter and the lints.
+//
+// Everything here is resolved: names are indices, parameters are in signature order with defaults
+// filled in, quantities are normalised to SI (m, s, Hz, rad; percentages as fractions 0..1).
+// The parser + checker (dsl/checker.h) are the only producers; everything else only reads it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sortie::dsl {
+
+struct SourceLocation {
+  std::string file;  // as given to the parser (imports: the imported file's path)
+  int line = 0;      // 1-based; 0 = unknown / synthesised
+  int column = 0;    // 1-based, in bytes
+};
+
+// The physical dimension of a quantity. Units in mission text map to one of these:
+// m, cm, mm -> kLength; s, ms, min -> kTime; Hz -> kFrequency; % -> kRatio; rad, deg -> kAngle.
+enum class Dimension { kNone, kLength, kTime, kFrequency, kRatio, kAngle, kSpeed, kAngularSpeed };
+
+enum class ValueType { kNumber, kInteger, kBoolean, kString };
+
+// A typed value. Numbers carry their dimension and are stored in SI (30 % is 0.30, 15 cm is 0.15).
+struct Value {
+  ValueType type = ValueType::kNumber;
+  Dimension dimension = Dimension::kNone;
+  double number = 0.0;         // kNumber (and kInteger, converted, for convenience)
+  std::int64_t integer = 0;    // kInteger
+  bool boolean = false;        // kBoolean
+  std::string text;            // kString
+
+  static Value Number(double v, Dimension d = Dimension::kNone) {
+    Value x;
+    x.type = ValueType::kNumber;
+    x.dimension = d;
+    x.number = v;
+    return x;
+  }
+  static Value Integer(std::int64_t v) {
+    Value x;
+    x.type = ValueType::kInteger;
+    x.integer = v;
+    x.number = static_cast<double>(v);
+    return x;
+  }
+  static Value Boolean(bool v) {
+    Value x;
+    x.type = ValueType::kBoolean;
+    x.boolean = v;
+    return x;
+  }
+  static Value String(std::string v) {
+    Value x;
+    x.type = ValueType::kString;
+    x.text = std::move(v);
+    return x;
+  }
+  friend bool operator==(const Value&, const Value&) = default;
+};
+
+// A named, typed parameter of an event or a behaviour signature.
+struct Parameter {
+  std::string name;
+  ValueType type = ValueType::kNumber;
+  Dimension dimension = Dimension::kNone;
+  std::optional<Value> default_value;  // behaviours only; events have no defaults
+};
+
+// A call of an action, guard or internal action, with its checked arguments.
+struct BehaviourCall {
+  std::string name;
+  int behaviour = -1;              // index into the Vocabulary the model was checked against
+  std::vector<Value> arguments;    // in signature order, defaults filled in
+  SourceLocation location;
+};
+
+// A guard expression: `a && !b(x: 1 m) || c`. Stored as a tree of nodes in one vector; the root
+// is the last node. Engines evaluate it with short-circuit, left to right.
+struct GuardNode {
+  enum class Kind { kCall, kNot, kAnd, kOr };
+  Kind kind = Kind::kCall;
+  int call = -1;                   // kCall: index into Guard::calls
+  int left = -1, right = -1;       // kNot uses left only
+};
+struct Guard {
+  std::vector<BehaviourCall> calls;  // every guard behaviour in source order
+  std::vector<GuardNode> nodes;      // root is nodes.back()
+  std::string text;                  // the expression as written, for traces and graphs
+};
+
+struct Event {
+  std::string name;
+  std::vector<Parameter> parameters;
+  bool operator_event = false;  // raised by a user/operator (drawn green), not only by the machine
+  SourceLocation location;
+};
+
+// `while CALL => Event`: polled once per tick while its state is active; the first internal
+// action of a state that fires wins for that tick.
+struct InternalAction {
+  BehaviourCall call;
+  int event = -1;
+};
+
+// `timeout 15 s => Abort`: raised once, `seconds` of mission time after entering the state.
+struct Timeout {
+  double seconds = 0.0;
+  int event = -1;
+  SourceLocation location;
+};
+
+struct State {
+  std::string name;
+  bool is_final = false;
+  std::vector<BehaviourCall> entry;
+  std::vector<BehaviourCall> exit;
+  std::vector<InternalAction> internal_actions;  // in file order
+  std::optional<Timeout> timeout;
+  std::vector<int> groups;  // groups this state belongs to
+  SourceLocation location;
+};
+
+struct Group {
+  std::string name;
+  std::vector<int> states;
+  SourceLocation location;
+};
+
+// `retry N then Fallback`: the row may fire N times; once its counter is spent, the event takes
+// the machine to `fallback_state` instead (running the source's exit actions, then the
+// fallback's entry actions). When a counter resets is part of the engine semantics (README).
+struct Retry {
+  int max_attempts = 0;
+  int fallback_state = -1;
+  SourceLocation location;
+};
+
+struct Transition {
+  enum class SourceKind { kState, kGroup, kAny };
+  SourceKind source_kind = SourceKind::kState;
+  int source = -1;   // state index (kState) or group index (kGroup); unused for kAny
+  int event = -1;
+  int target = -1;   // state index; equal to the source state for internal rows
+  bool internal = false;  // internal transition: actions only, no exit/entry, state unchanged
+  std::optional<Guard> guard;
+  std::vector<BehaviourCall> actions;
+  std::optional<Retry> retry;
+  bool recovery = false;  // part of a fault-recovery loop (drawn red): has a retry, or marked
+  SourceLocation location;
+};
+
+struct MissionModel {
+  std::string name;
+  std::string robot;             // the capability set the behaviours come from
+  std::string world;             // default world file for sim runs ("" if none)
+  double tick_hz = 50.0;         // internal actions run at this rate of mission time
+  int initial_state = -1;
+  std::vector<State> states;
+  std::vector<Group> groups;
+  std::vector<Event> events;
+  std::vector<Transition> transitions;  // in file order (imports first, in import order)
+
+  // dispatch[state][event]: the rows an engine tries, in order — rows whose source is the state
+  // itself in file order, then group and `any` rows in file order. Filled by the checker.
+  std::vector<std::vector<std::vector<int>>> dispatch;
+
+  std::vector<std::string> source_files;  // the mission file and every import, for hashing
+  std::string source_text;                // the mission file's text (hashed into campaigns)
+
+  int FindState(const std::string& state_name) const;  // -1 if absent
+  int FindEvent(const std::string& event_name) const;  // -1 if absent
+};
+
+}  // namespace sortie::dsl

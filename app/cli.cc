@@ -18,6 +18,7 @@ const std::vector<Command>& Commands() {
       {"check", "parse and check mission files; report diagnostics", &CheckCommand},
       {"graph", "draw a mission's state machine as Graphviz DOT or SVG", &GraphCommand},
       {"compile", "generate the Boost.MSM state machine of a mission", &CompileCommand},
+      {"test", "run mission unit tests (scenario files) on both engines", &TestCommand},
       {"stats", "success statistics and failure modes from a trial database", &StatsCommand},
   };
   return commands;

@@ -37,6 +37,7 @@ int CheckCommand(const CommandContext& context);
 int GraphCommand(const CommandContext& context);
 int CompileCommand(const CommandContext& context);
 int StatsCommand(const CommandContext& context);
+int TestCommand(const CommandContext& context);
 
 // The whole command line: `sortie [--help|--version] SUBCOMMAND [ARGS...]`.
 int Main(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

@@ -29,10 +29,10 @@ enum class ValueType { kNumber, kInteger, kBoolean, kString };
 struct Value {
   ValueType type = ValueType::kNumber;
   Dimension dimension = Dimension::kNone;
-  double number = 0.0;         // kNumber (and kInteger, converted, for convenience)
-  std::int64_t integer = 0;    // kInteger
-  bool boolean = false;        // kBoolean
-  std::string text;            // kString
+  double number = 0.0;       // kNumber (and kInteger, converted, for convenience)
+  std::int64_t integer = 0;  // kInteger
+  bool boolean = false;      // kBoolean
+  std::string text;          // kString
 
   static Value Number(double v, Dimension d = Dimension::kNone) {
     Value x;
@@ -74,8 +74,8 @@ struct Parameter {
 // A call of an action, guard or internal action, with its checked arguments.
 struct BehaviourCall {
   std::string name;
-  int behaviour = -1;              // index into the Vocabulary the model was checked against
-  std::vector<Value> arguments;    // in signature order, defaults filled in
+  int behaviour = -1;            // index into the Vocabulary the model was checked against
+  std::vector<Value> arguments;  // in signature order, defaults filled in
   SourceLocation location;
 };
 
@@ -84,8 +84,8 @@ struct BehaviourCall {
 struct GuardNode {
   enum class Kind { kCall, kNot, kAnd, kOr };
   Kind kind = Kind::kCall;
-  int call = -1;                   // kCall: index into Guard::calls
-  int left = -1, right = -1;       // kNot uses left only
+  int call = -1;              // kCall: index into Guard::calls
+  int left = -1, right = -1;  // kNot uses left only
 };
 struct Guard {
   std::vector<BehaviourCall> calls;  // every guard behaviour in source order
@@ -98,6 +98,7 @@ struct Event {
   std::vector<Parameter> parameters;
   bool operator_event = false;  // raised by a user/operator (drawn green), not only by the machine
   SourceLocation location;
+  bool abort_event = false;  // `abort event`: the event the airborne-safety lint follows
 };
 
 // `while CALL => Event`: polled once per tick while its state is active; the first internal
@@ -123,12 +124,14 @@ struct State {
   std::optional<Timeout> timeout;
   std::vector<int> groups;  // groups this state belongs to
   SourceLocation location;
+  bool is_safe = false;  // `safe state`: where the machine may rest under Abort (lint W005)
 };
 
 struct Group {
   std::string name;
   std::vector<int> states;
   SourceLocation location;
+  bool airborne = false;  // `airborne group`: every member needs a path to a safe state (W005)
 };
 
 // `retry N then Fallback`: the row may fire N times; once its counter is spent, the event takes
@@ -143,9 +146,10 @@ struct Retry {
 struct Transition {
   enum class SourceKind { kState, kGroup, kAny };
   SourceKind source_kind = SourceKind::kState;
-  int source = -1;   // state index (kState) or group index (kGroup); unused for kAny
+  int source = -1;  // state index (kState) or group index (kGroup); unused for kAny
   int event = -1;
-  int target = -1;   // state index; equal to the source state for internal rows
+  int target = -1;  // state index; equal to the source state for internal rows
+                    // (internal rows from a group or `any` source: -1, the active state stays)
   bool internal = false;  // internal transition: actions only, no exit/entry, state unchanged
   std::optional<Guard> guard;
   std::vector<BehaviourCall> actions;
@@ -156,9 +160,9 @@ struct Transition {
 
 struct MissionModel {
   std::string name;
-  std::string robot;             // the capability set the behaviours come from
-  std::string world;             // default world file for sim runs ("" if none)
-  double tick_hz = 50.0;         // internal actions run at this rate of mission time
+  std::string robot;      // the capability set the behaviours come from
+  std::string world;      // default world file for sim runs ("" if none)
+  double tick_hz = 50.0;  // internal actions run at this rate of mission time
   int initial_state = -1;
   std::vector<State> states;
   std::vector<Group> groups;

@@ -17,3 +17,7 @@ sortie_test(layering_tests SOURCES layering/layering_test.cc layering/include_ru
 if(SORTIE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+if(SORTIE_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,352 @@
+#include "dsl/event_script.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+
+#include "dsl/parser.h"
+
+namespace sortie::dsl {
+
+namespace {
+
+std::string_view Trim(std::string_view text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) {
+    text.remove_prefix(1);
+  }
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
+    text.remove_suffix(1);
+  }
+  return text;
+}
+
+bool IsName(std::string_view text) {
+  if (text.empty() || std::isdigit(static_cast<unsigned char>(text[0]))) return false;
+  return std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+}
+
+const char* DimensionWord(Dimension dimension) {
+  switch (dimension) {
+    case Dimension::kNone:
+      return "a plain number";
+    case Dimension::kLength:
+      return "a length";
+    case Dimension::kTime:
+      return "a duration";
+    case Dimension::kFrequency:
+      return "a frequency";
+    case Dimension::kRatio:
+      return "a ratio";
+    case Dimension::kAngle:
+      return "an angle";
+    case Dimension::kSpeed:
+      return "a speed";
+    case Dimension::kAngularSpeed:
+      return "an angular speed";
+  }
+  return "a number";
+}
+
+const char* TypeWord(ValueType type) {
+  switch (type) {
+    case ValueType::kNumber:
+      return "a number";
+    case ValueType::kInteger:
+      return "an integer";
+    case ValueType::kBoolean:
+      return "a boolean";
+    case ValueType::kString:
+      return "a string";
+  }
+  return "a value";
+}
+
+// Splits "a: 1 m, b: \"x, y\"" at top-level commas.
+std::vector<std::string_view> SplitArguments(std::string_view text) {
+  std::vector<std::string_view> parts;
+  bool in_string = false;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '"') in_string = !in_string;
+    if (text[i] == ',' && !in_string) {
+      parts.push_back(text.substr(start, i - start));
+      start = i + 1;
+    }
+  }
+  parts.push_back(text.substr(start));
+  return parts;
+}
+
+// A duration literal ("3.5 s", "200 ms", "1 min").
+std::optional<double> ParseDuration(std::string_view text, std::string* error) {
+  const auto value = ParseLiteral(text, error);
+  if (!value) return std::nullopt;
+  if (value->type != ValueType::kNumber || value->dimension != Dimension::kTime) {
+    *error = "expected a duration such as '3.5 s', got '" + std::string(text) + "'";
+    return std::nullopt;
+  }
+  return value->number;
+}
+
+}  // namespace
+
+std::optional<Value> ParseLiteral(std::string_view text, std::string* error) {
+  text = Trim(text);
+  if (text == "true" || text == "false") return Value::Boolean(text == "true");
+  if (text.size() >= 2 && text.front() == '"' && text.back() == '"') {
+    return Value::String(std::string(text.substr(1, text.size() - 2)));
+  }
+  std::size_t end = 0;
+  if (end < text.size() && (text[end] == '-' || text[end] == '+')) ++end;
+  bool is_integer = true;
+  while (end < text.size() && (std::isdigit(static_cast<unsigned char>(text[end])) ||
+                               text[end] == '.' || text[end] == 'e' || text[end] == 'E' ||
+                               ((text[end] == '-' || text[end] == '+') &&
+                                (text[end - 1] == 'e' || text[end - 1] == 'E')))) {
+    if (!std::isdigit(static_cast<unsigned char>(text[end]))) is_integer = false;
+    ++end;
+  }
+  const std::string number_text(text.substr(0, end));
+  char* parsed_end = nullptr;
+  const double number = std::strtod(number_text.c_str(), &parsed_end);
+  if (number_text.empty() || parsed_end != number_text.c_str() + number_text.size()) {
+    *error = "expected a value (number with unit, integer, true/false or \"text\"), got '" +
+             std::string(text) + "'";
+    return std::nullopt;
+  }
+  const std::string_view unit = Trim(text.substr(end));
+  if (unit.empty()) {
+    if (is_integer) return Value::Integer(std::strtoll(number_text.c_str(), nullptr, 10));
+    return Value::Number(number);
+  }
+  const UnitInfo* info = FindUnit(unit);
+  if (info == nullptr) {
+    *error = "unknown unit '" + std::string(unit) + "' in '" + std::string(text) + "'";
+    return std::nullopt;
+  }
+  return Value::Number(number * info->to_si, info->dimension);
+}
+
+std::optional<EventCall> ParseEventCall(std::string_view text, std::string* error) {
+  text = Trim(text);
+  EventCall call;
+  const std::size_t paren = text.find('(');
+  call.name = std::string(Trim(text.substr(0, paren)));
+  if (!IsName(call.name)) {
+    *error = "expected an event name, got '" + std::string(text) + "'";
+    return std::nullopt;
+  }
+  if (paren == std::string_view::npos) return call;
+  if (text.back() != ')') {
+    *error = "missing ')' after the arguments of " + call.name;
+    return std::nullopt;
+  }
+  const std::string_view inside = Trim(text.substr(paren + 1, text.size() - paren - 2));
+  if (inside.empty()) return call;
+  for (std::string_view part : SplitArguments(inside)) {
+    const std::size_t colon = part.find(':');
+    if (colon == std::string_view::npos) {
+      *error = "argument '" + std::string(Trim(part)) + "' of " + call.name +
+               " needs a name: write 'name: value'";
+      return std::nullopt;
+    }
+    const std::string name(Trim(part.substr(0, colon)));
+    if (!IsName(name)) {
+      *error = "bad argument name '" + name + "' in " + call.name;
+      return std::nullopt;
+    }
+    const auto value = ParseLiteral(part.substr(colon + 1), error);
+    if (!value) return std::nullopt;
+    call.arguments.emplace_back(name, *value);
+  }
+  return call;
+}
+
+std::string ResolveEventCall(const MissionModel& model, const EventCall& call, int* event,
+                             std::vector<Value>* arguments) {
+  const int index = model.FindEvent(call.name);
+  if (index < 0) return "mission " + model.name + " declares no event '" + call.name + "'";
+  const Event& declared = model.events[static_cast<std::size_t>(index)];
+  for (const auto& [name, value] : call.arguments) {
+    const bool known = std::any_of(declared.parameters.begin(), declared.parameters.end(),
+                                   [&](const Parameter& p) { return p.name == name; });
+    if (!known) return declared.name + " has no parameter '" + name + "'";
+  }
+  std::vector<Value> ordered;
+  for (const Parameter& parameter : declared.parameters) {
+    const auto it = std::find_if(call.arguments.begin(), call.arguments.end(),
+                                 [&](const auto& a) { return a.first == parameter.name; });
+    if (it == call.arguments.end()) {
+      return declared.name + " is missing argument '" + parameter.name + "'";
+    }
+    Value value = it->second;
+    // A plain number for a dimensionless parameter, and an integer literal for a number.
+    if (parameter.type == ValueType::kNumber && value.type == ValueType::kInteger &&
+        parameter.dimension == Dimension::kNone) {
+      value = Value::Number(value.number);
+    }
+    if (value.type != parameter.type) {
+      return declared.name + " argument '" + parameter.name + "' must be " +
+             TypeWord(parameter.type) + ", got " + TypeWord(value.type);
+    }
+    if (parameter.type == ValueType::kNumber && value.dimension != parameter.dimension) {
+      return declared.name + " argument '" + parameter.name + "' must be " +
+             DimensionWord(parameter.dimension) + ", got " + DimensionWord(value.dimension);
+    }
+    ordered.push_back(std::move(value));
+  }
+  *event = index;
+  *arguments = std::move(ordered);
+  return "";
+}
+
+std::string PostEventCall(Engine& engine, const EventCall& call) {
+  int event = -1;
+  std::vector<Value> arguments;
+  std::string refusal = ResolveEventCall(engine.model(), call, &event, &arguments);
+  if (!refusal.empty()) {
+    engine.RefuseOperatorEvent(call.name, refusal);
+    return refusal;
+  }
+  engine.Post(event, std::move(arguments));
+  return "";
+}
+
+std::optional<EventScript> ParseEventScript(std::string_view text, const std::string& file,
+                                            std::string* error) {
+  EventScript script;
+  int line_number = 0;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    start = end + 1;
+    ++line_number;
+    bool in_string = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (line[i] == '"') in_string = !in_string;
+      if (line[i] == '#' && !in_string) {
+        line = line.substr(0, i);
+        break;
+      }
+    }
+    line = Trim(line);
+    if (line.empty()) {
+      if (end == text.size()) break;
+      continue;
+    }
+    auto fail = [&](const std::string& reason) {
+      *error = file + ":" + std::to_string(line_number) + ": " + reason;
+      return std::nullopt;
+    };
+    ScriptEntry entry;
+    entry.line = line_number;
+    std::string reason;
+    std::string_view rest = line;
+    if (rest.starts_with("once ")) {
+      entry.once = true;
+      rest = Trim(rest.substr(5));
+    }
+    if (rest.starts_with("at ")) {
+      if (entry.once) return fail("'once' applies to 'on enter' lines only");
+      rest = Trim(rest.substr(3));
+      // The duration ends where the event name starts: after its unit word.
+      const std::size_t space1 = rest.find(' ');
+      const std::size_t space2 =
+          space1 == std::string_view::npos ? space1 : rest.find(' ', space1 + 1);
+      if (space2 == std::string_view::npos) return fail("expected 'at TIME UNIT EVENT'");
+      const auto time = ParseDuration(rest.substr(0, space2), &reason);
+      if (!time) return fail(reason);
+      entry.trigger = ScriptEntry::Trigger::kAt;
+      entry.time = *time;
+      rest = Trim(rest.substr(space2));
+    } else if (rest.starts_with("on enter ")) {
+      rest = Trim(rest.substr(9));
+      const std::size_t space = rest.find(' ');
+      if (space == std::string_view::npos) return fail("expected 'on enter STATE EVENT'");
+      entry.trigger = ScriptEntry::Trigger::kOnEnter;
+      entry.state = std::string(rest.substr(0, space));
+      if (!IsName(entry.state)) return fail("expected a state name after 'on enter'");
+      rest = Trim(rest.substr(space));
+      if (rest.starts_with("after ")) {
+        rest = Trim(rest.substr(6));
+        const std::size_t space1 = rest.find(' ');
+        const std::size_t space2 =
+            space1 == std::string_view::npos ? space1 : rest.find(' ', space1 + 1);
+        if (space2 == std::string_view::npos) return fail("expected 'after TIME UNIT EVENT'");
+        const auto delay = ParseDuration(rest.substr(0, space2), &reason);
+        if (!delay) return fail(reason);
+        entry.delay = *delay;
+        rest = Trim(rest.substr(space2));
+      }
+    } else {
+      return fail("expected 'at TIME EVENT' or 'on enter STATE EVENT', got '" + std::string(line) +
+                  "'");
+    }
+    auto call = ParseEventCall(rest, &reason);
+    if (!call) return fail(reason);
+    entry.call = std::move(*call);
+    script.entries.push_back(std::move(entry));
+    if (end == text.size()) break;
+  }
+  std::stable_sort(script.entries.begin(), script.entries.end(),
+                   [](const ScriptEntry& a, const ScriptEntry& b) {
+                     const bool a_timed = a.trigger == ScriptEntry::Trigger::kAt;
+                     const bool b_timed = b.trigger == ScriptEntry::Trigger::kAt;
+                     return a_timed && b_timed && a.time < b.time;
+                   });
+  return script;
+}
+
+EventScriptRunner::EventScriptRunner(EventScript script, Engine& engine)
+    : script_(std::move(script)), engine_(engine), done_(script_.entries.size(), false) {}
+
+void EventScriptRunner::Record(const TraceRecord& record) {
+  const bool entered = (record.kind == TraceRecord::Kind::kNote && record.event == "started") ||
+                       record.kind == TraceRecord::Kind::kRetryExhausted ||
+                       (record.kind == TraceRecord::Kind::kFired && record.detail != "internal");
+  if (!entered) return;
+  for (std::size_t i = 0; i < script_.entries.size(); ++i) {
+    const ScriptEntry& entry = script_.entries[i];
+    if (entry.trigger != ScriptEntry::Trigger::kOnEnter || entry.state != record.to) continue;
+    if (entry.once && done_[i]) continue;
+    done_[i] = true;
+    if (entry.delay > 0.0) {
+      delayed_.push_back({record.time + entry.delay, i});
+    } else {
+      PostEventCall(engine_, entry.call);
+    }
+  }
+}
+
+void EventScriptRunner::Poll(double now) {
+  for (std::size_t i = 0; i < script_.entries.size(); ++i) {
+    const ScriptEntry& entry = script_.entries[i];
+    if (entry.trigger != ScriptEntry::Trigger::kAt || done_[i] || entry.time > now) continue;
+    done_[i] = true;
+    PostEventCall(engine_, entry.call);
+  }
+  std::vector<Due> still;
+  for (const Due& due : delayed_) {
+    if (due.time <= now) {
+      PostEventCall(engine_, script_.entries[due.entry].call);
+    } else {
+      still.push_back(due);
+    }
+  }
+  delayed_ = std::move(still);
+}
+
+std::size_t EventScriptRunner::pending() const {
+  std::size_t count = delayed_.size();
+  for (std::size_t i = 0; i < script_.entries.size(); ++i) {
+    if (script_.entries[i].trigger == ScriptEntry::Trigger::kAt && !done_[i]) ++count;
+  }
+  return count;
+}
+
+}  // namespace sortie::dsl

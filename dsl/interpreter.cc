@@ -1,0 +1,528 @@
+#include "dsl/interpreter.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <utility>
+
+namespace sortie::dsl {
+
+namespace {
+
+[[noreturn]] void EngineCheckFailed(const char* message, long value) {
+  std::fprintf(stderr, "sortie: internal error: %s (%ld)\n", message, value);
+  std::abort();
+}
+
+const char* DimensionName(Dimension dimension) {
+  switch (dimension) {
+    case Dimension::kNone:
+      return "a plain number";
+    case Dimension::kLength:
+      return "a length";
+    case Dimension::kTime:
+      return "a duration";
+    case Dimension::kFrequency:
+      return "a frequency";
+    case Dimension::kRatio:
+      return "a ratio";
+    case Dimension::kAngle:
+      return "an angle";
+    case Dimension::kSpeed:
+      return "a speed";
+    case Dimension::kAngularSpeed:
+      return "an angular speed";
+  }
+  return "a number";
+}
+
+const char* TypeName(ValueType type) {
+  switch (type) {
+    case ValueType::kNumber:
+      return "a number";
+    case ValueType::kInteger:
+      return "an integer";
+    case ValueType::kBoolean:
+      return "a boolean";
+    case ValueType::kString:
+      return "a string";
+  }
+  return "a value";
+}
+
+}  // namespace
+
+std::string CheckEventArguments(const MissionModel& model, int event,
+                                std::span<const Value> arguments) {
+  const Event& declared = model.events[static_cast<std::size_t>(event)];
+  const auto& parameters = declared.parameters;
+  if (arguments.size() != parameters.size()) {
+    std::string message = declared.name + " expects " + std::to_string(parameters.size()) +
+                          (parameters.size() == 1 ? " argument" : " arguments");
+    if (!parameters.empty()) {
+      message += " (";
+      for (std::size_t i = 0; i < parameters.size(); ++i) {
+        message += (i ? ", " : "") + parameters[i].name;
+      }
+      message += ")";
+    }
+    return message + ", got " + std::to_string(arguments.size());
+  }
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const Parameter& parameter = parameters[i];
+    const Value& value = arguments[i];
+    // An integer literal is accepted for a number parameter; nothing else converts.
+    const bool type_ok = value.type == parameter.type || (parameter.type == ValueType::kNumber &&
+                                                          value.type == ValueType::kInteger);
+    if (!type_ok) {
+      return declared.name + " argument '" + parameter.name + "' must be " +
+             TypeName(parameter.type) + ", got " + TypeName(value.type);
+    }
+    if (parameter.type == ValueType::kNumber && value.dimension != parameter.dimension) {
+      return declared.name + " argument '" + parameter.name + "' must be " +
+             DimensionName(parameter.dimension) + ", got " + DimensionName(value.dimension);
+    }
+  }
+  return "";
+}
+
+Engine::Engine(const MissionModel& model, BehaviourHost& host, MissionClock& clock)
+    : model_(model),
+      host_(host),
+      clock_(clock),
+      retry_count_(model.transitions.size(), 0),
+      retry_rows_from_(model.states.size()),
+      retry_source_(model.transitions.size()) {
+  for (std::size_t r = 0; r < model.transitions.size(); ++r) {
+    const Transition& t = model.transitions[r];
+    if (!t.retry) continue;
+    retry_source_[r].assign(model.states.size(), false);
+    switch (t.source_kind) {
+      case Transition::SourceKind::kState:
+        retry_source_[r][static_cast<std::size_t>(t.source)] = true;
+        break;
+      case Transition::SourceKind::kGroup:
+        for (int s : model.groups[static_cast<std::size_t>(t.source)].states) {
+          retry_source_[r][static_cast<std::size_t>(s)] = true;
+        }
+        break;
+      case Transition::SourceKind::kAny:
+        retry_source_[r].assign(model.states.size(), true);
+        break;
+    }
+    for (std::size_t s = 0; s < model.states.size(); ++s) {
+      if (retry_source_[r][s]) retry_rows_from_[s].push_back(static_cast<int>(r));
+    }
+  }
+  blocked_rows_.reserve(8);
+  guard_results_.reserve(8);
+}
+
+void Engine::AddSink(TraceSink& sink) { sinks_.push_back(&sink); }
+
+const std::string& Engine::state_name() const {
+  static const std::string kNone;
+  const int s = state();
+  return s < 0 ? kNone : model_.states[static_cast<std::size_t>(s)].name;
+}
+
+int Engine::retry_count(int transition) const {
+  return retry_count_.at(static_cast<std::size_t>(transition));
+}
+
+void Engine::Start() {
+  if (started_) EngineCheckFailed("Engine::Start called twice", 0);
+  if (model_.initial_state < 0 ||
+      static_cast<std::size_t>(model_.initial_state) >= model_.states.size()) {
+    EngineCheckFailed("MissionModel has no valid initial state", model_.initial_state);
+  }
+  started_ = true;
+  processing_ = true;
+  now_ = clock_.Now();
+  event_ = -1;
+  arguments_ = {};
+  StartMachine();
+  if (tracing()) {
+    TraceRecord& record = BeginRecord(TraceRecord::Kind::kNote, now_);
+    record.event = "started";
+    record.to = state_name();
+    record.detail = "initial state " + state_name();
+    Emit();
+    if (finished_) {
+      TraceRecord& final_record = BeginRecord(TraceRecord::Kind::kFinal, now_);
+      final_record.to = state_name();
+      Emit();
+    }
+  } else {
+    sequence_ += finished_ ? 2 : 1;
+  }
+  processing_ = false;
+  Drain();
+}
+
+void Engine::Post(int event, std::vector<Value> arguments) {
+  if (event < 0 || static_cast<std::size_t>(event) >= model_.events.size()) {
+    EngineCheckFailed("Engine::Post: event index out of range", event);
+  }
+  {
+    std::lock_guard<std::mutex> lock(inbox_mutex_);
+    inbox_.push_back(Posted{event, std::move(arguments), {}, {}});
+    pending_.fetch_add(1, std::memory_order_release);
+  }
+}
+
+std::string Engine::PostByName(std::string_view event, std::vector<Value> arguments) {
+  std::string refusal;
+  int index = -1;
+  for (std::size_t e = 0; e < model_.events.size(); ++e) {
+    if (model_.events[e].name == event) index = static_cast<int>(e);
+  }
+  if (index < 0) {
+    refusal = "mission " + model_.name + " declares no event '" + std::string(event) + "'";
+  } else {
+    refusal = CheckEventArguments(model_, index, arguments);
+  }
+  {
+    std::lock_guard<std::mutex> lock(inbox_mutex_);
+    if (refusal.empty()) {
+      inbox_.push_back(Posted{index, std::move(arguments), {}, {}});
+    } else {
+      inbox_.push_back(Posted{-1, std::move(arguments), std::string(event), refusal});
+    }
+    pending_.fetch_add(1, std::memory_order_release);
+  }
+  return refusal;
+}
+
+void Engine::RefuseOperatorEvent(std::string_view event, std::string reason) {
+  std::lock_guard<std::mutex> lock(inbox_mutex_);
+  inbox_.push_back(Posted{-1, {}, std::string(event), std::move(reason)});
+  pending_.fetch_add(1, std::memory_order_release);
+}
+
+void Engine::Dispatch(int event, EventArguments arguments) {
+  if (processing_) {
+    Post(event, std::vector<Value>(arguments.begin(), arguments.end()));
+    return;
+  }
+  if (!started_) EngineCheckFailed("Engine::Dispatch before Start", event);
+  if (event < 0 || static_cast<std::size_t>(event) >= model_.events.size()) {
+    EngineCheckFailed("Engine::Dispatch: event index out of range", event);
+  }
+  Drain();
+  Process(event, arguments);
+  Drain();
+}
+
+void Engine::Drain() {
+  if (processing_ || !started_) return;
+  while (pending_.load(std::memory_order_acquire) > 0) {
+    {
+      std::lock_guard<std::mutex> lock(inbox_mutex_);
+      batch_.swap(inbox_);
+      pending_.store(0, std::memory_order_relaxed);
+    }
+    for (Posted& posted : batch_) {
+      if (posted.event >= 0) {
+        Process(posted.event, posted.arguments);
+      } else if (tracing()) {
+        TraceRecord& record = BeginRecord(TraceRecord::Kind::kOperatorRefused, clock_.Now());
+        record.from = state_name();
+        record.event = posted.name;
+        record.event_arguments = posted.arguments;
+        record.reason = posted.refusal;
+        Emit();
+      } else {
+        ++sequence_;
+      }
+    }
+    batch_.clear();
+  }
+}
+
+void Engine::Tick() {
+  if (!started_) EngineCheckFailed("Engine::Tick before Start", 0);
+  Drain();
+  if (finished_) return;
+  const double now = clock_.Now();
+  const State& active = model_.states[static_cast<std::size_t>(state())];
+  for (const InternalAction& internal : active.internal_actions) {
+    internal_arguments_.clear();
+    if (!host_.PollInternalAction(internal.call, now, internal_arguments_)) continue;
+    if (tracing()) {
+      TraceRecord& record = BeginRecord(TraceRecord::Kind::kInternalAction, now);
+      record.from = active.name;
+      record.event = model_.events[static_cast<std::size_t>(internal.event)].name;
+      record.event_arguments.assign(internal_arguments_.begin(), internal_arguments_.end());
+      record.detail = internal.call.name;
+      Emit();
+    } else {
+      ++sequence_;
+    }
+    Process(internal.event, internal_arguments_);
+    Drain();
+    break;
+  }
+  if (finished_) return;
+  const State& current = model_.states[static_cast<std::size_t>(state())];
+  if (current.timeout && !timeout_raised_ && now - entered_at_ >= current.timeout->seconds) {
+    timeout_raised_ = true;
+    if (tracing()) {
+      TraceRecord& record = BeginRecord(TraceRecord::Kind::kTimeout, now);
+      record.from = current.name;
+      record.event = model_.events[static_cast<std::size_t>(current.timeout->event)].name;
+      char text[48];
+      std::snprintf(text, sizeof text, "timeout %g s", current.timeout->seconds);
+      record.detail = text;
+      Emit();
+    } else {
+      ++sequence_;
+    }
+    Process(current.timeout->event, {});
+    Drain();
+  }
+}
+
+void Engine::Process(int event, EventArguments arguments) {
+  processing_ = true;
+  now_ = clock_.Now();
+  event_ = event;
+  arguments_ = arguments;
+  from_ = state();
+  firing_row_ = -1;
+  exhausted_row_ = -1;
+  guard_count_ = 0;
+  blocked_rows_.clear();
+  if (finished_) {
+    if (tracing())
+      EmitRejected("run ended in final state " + state_name());
+    else
+      ++sequence_;
+  } else if (std::string mismatch = CheckEventArguments(model_, event, arguments);
+             !mismatch.empty()) {
+    if (tracing())
+      EmitRejected(mismatch);
+    else
+      ++sequence_;
+  } else {
+    DispatchEvent(event);
+    FinishEvent();
+  }
+  processing_ = false;
+}
+
+bool Engine::EvaluateGuard(int transition, int call) {
+  const BehaviourCall& behaviour = model_.transitions[static_cast<std::size_t>(transition)]
+                                       .guard->calls[static_cast<std::size_t>(call)];
+  const bool passed = host_.EvaluateGuard(behaviour, arguments_);
+  if (tracing()) {
+    if (guard_count_ < guard_results_.size()) {
+      guard_results_[guard_count_].call = behaviour.name;
+      guard_results_[guard_count_].passed = passed;
+    } else {
+      guard_results_.push_back(GuardResult{behaviour.name, passed});
+    }
+    ++guard_count_;
+  }
+  return passed;
+}
+
+bool Engine::TryRow(int transition, bool guard_passed) {
+  if (!guard_passed) {
+    blocked_rows_.push_back(transition);
+    return false;
+  }
+  const Transition& row = model_.transitions[static_cast<std::size_t>(transition)];
+  if (row.retry && retry_count_[static_cast<std::size_t>(transition)] >= row.retry->max_attempts) {
+    exhausted_row_ = transition;
+    return false;
+  }
+  firing_row_ = transition;
+  return true;
+}
+
+bool Engine::TakeExhausted(int transition) { return exhausted_row_ == transition; }
+
+void Engine::ExitState(int s) {
+  for (const BehaviourCall& call : model_.states[static_cast<std::size_t>(s)].exit) {
+    host_.RunAction(call, arguments_);
+  }
+}
+
+void Engine::RunActions(int transition) {
+  for (const BehaviourCall& call :
+       model_.transitions[static_cast<std::size_t>(transition)].actions) {
+    host_.RunAction(call, arguments_);
+  }
+}
+
+void Engine::EnterState(int s) {
+  const State& entered = model_.states[static_cast<std::size_t>(s)];
+  state_.store(s, std::memory_order_relaxed);
+  entered_at_ = now_;
+  timeout_raised_ = false;
+  for (const BehaviourCall& call : entered.entry) host_.RunAction(call, arguments_);
+  if (entered.is_final) finished_ = true;
+}
+
+void Engine::ResetRetriesLeaving(int from, int to, int moving_row) {
+  for (int r : retry_rows_from_[static_cast<std::size_t>(from)]) {
+    if (r != moving_row &&
+        !retry_source_[static_cast<std::size_t>(r)][static_cast<std::size_t>(to)]) {
+      retry_count_[static_cast<std::size_t>(r)] = 0;
+    }
+  }
+}
+
+void Engine::FinishEvent() {
+  if (firing_row_ >= 0) {
+    const Transition& row = model_.transitions[static_cast<std::size_t>(firing_row_)];
+    int& counter = retry_count_[static_cast<std::size_t>(firing_row_)];
+    if (row.retry) ++counter;
+    if (!row.internal) ResetRetriesLeaving(from_, state(), firing_row_);
+    if (tracing()) {
+      TraceRecord& record = BeginRecord(TraceRecord::Kind::kFired, now_);
+      record.from = model_.states[static_cast<std::size_t>(from_)].name;
+      record.event = model_.events[static_cast<std::size_t>(event_)].name;
+      record.event_arguments.assign(arguments_.begin(), arguments_.end());
+      record.to = state_name();
+      record.transition = firing_row_;
+      record.guards.assign(guard_results_.begin(),
+                           guard_results_.begin() + static_cast<std::ptrdiff_t>(guard_count_));
+      if (row.retry) {
+        record.detail =
+            "attempt " + std::to_string(counter) + " of " + std::to_string(row.retry->max_attempts);
+      } else if (row.internal) {
+        record.detail = "internal";
+      }
+      Emit();
+    } else {
+      ++sequence_;
+    }
+  } else if (exhausted_row_ >= 0) {
+    const Transition& row = model_.transitions[static_cast<std::size_t>(exhausted_row_)];
+    retry_count_[static_cast<std::size_t>(exhausted_row_)] = 0;
+    ResetRetriesLeaving(from_, state(), exhausted_row_);
+    if (tracing()) {
+      TraceRecord& record = BeginRecord(TraceRecord::Kind::kRetryExhausted, now_);
+      record.from = model_.states[static_cast<std::size_t>(from_)].name;
+      record.event = model_.events[static_cast<std::size_t>(event_)].name;
+      record.event_arguments.assign(arguments_.begin(), arguments_.end());
+      record.to = state_name();
+      record.transition = exhausted_row_;
+      record.guards.assign(guard_results_.begin(),
+                           guard_results_.begin() + static_cast<std::ptrdiff_t>(guard_count_));
+      record.detail = std::to_string(row.retry->max_attempts) + " of " +
+                      std::to_string(row.retry->max_attempts) + " attempts spent; fallback " +
+                      state_name();
+      Emit();
+    } else {
+      ++sequence_;
+    }
+  } else {
+    if (tracing()) {
+      const std::string& state = model_.states[static_cast<std::size_t>(from_)].name;
+      const std::string& event = model_.events[static_cast<std::size_t>(event_)].name;
+      if (blocked_rows_.empty()) {
+        EmitRejected("no row for " + event + " in " + state);
+      } else {
+        std::string reason;
+        for (std::size_t i = 0; i < blocked_rows_.size(); ++i) {
+          const Transition& row = model_.transitions[static_cast<std::size_t>(blocked_rows_[i])];
+          if (i > 0) reason += "; ";
+          reason += "guard " + row.guard->text + " blocked";
+        }
+        EmitRejected(reason);
+      }
+    } else {
+      ++sequence_;
+    }
+    return;
+  }
+  if (finished_) {
+    if (tracing()) {
+      TraceRecord& record = BeginRecord(TraceRecord::Kind::kFinal, now_);
+      record.to = state_name();
+      Emit();
+    } else {
+      ++sequence_;
+    }
+  }
+}
+
+void Engine::EmitRejected(const std::string& reason) {
+  TraceRecord& record = BeginRecord(TraceRecord::Kind::kRejected, now_);
+  record.from = model_.states[static_cast<std::size_t>(from_)].name;
+  record.event = model_.events[static_cast<std::size_t>(event_)].name;
+  record.event_arguments.assign(arguments_.begin(), arguments_.end());
+  record.guards.assign(guard_results_.begin(),
+                       guard_results_.begin() + static_cast<std::ptrdiff_t>(guard_count_));
+  record.reason = reason;
+  Emit();
+}
+
+TraceRecord& Engine::BeginRecord(TraceRecord::Kind kind, double time) {
+  // One record object is reused so that strings and vectors keep their capacity between events.
+  record_.kind = kind;
+  record_.sequence = sequence_;
+  record_.time = time;
+  record_.from.clear();
+  record_.event.clear();
+  record_.event_arguments.clear();
+  record_.to.clear();
+  record_.transition = -1;
+  record_.guards.clear();
+  record_.reason.clear();
+  record_.detail.clear();
+  return record_;
+}
+
+void Engine::Emit() {
+  ++sequence_;
+  for (TraceSink* sink : sinks_) sink->Record(record_);
+}
+
+void Interpreter::StartMachine() { EnterState(model().initial_state); }
+
+bool Interpreter::EvaluateNode(int transition, const Guard& guard, int node) {
+  const GuardNode& n = guard.nodes[static_cast<std::size_t>(node)];
+  switch (n.kind) {
+    case GuardNode::Kind::kCall:
+      return EvaluateGuard(transition, n.call);
+    case GuardNode::Kind::kNot:
+      return !EvaluateNode(transition, guard, n.left);
+    case GuardNode::Kind::kAnd:
+      return EvaluateNode(transition, guard, n.left) && EvaluateNode(transition, guard, n.right);
+    case GuardNode::Kind::kOr:
+      return EvaluateNode(transition, guard, n.left) || EvaluateNode(transition, guard, n.right);
+  }
+  return false;
+}
+
+void Interpreter::DispatchEvent(int event) {
+  const int source = state();
+  const MissionModel& m = model();
+  const auto& rows = m.dispatch[static_cast<std::size_t>(source)][static_cast<std::size_t>(event)];
+  for (int r : rows) {
+    const Transition& row = m.transitions[static_cast<std::size_t>(r)];
+    const bool passed = !row.guard || row.guard->nodes.empty() ||
+                        EvaluateNode(r, *row.guard, static_cast<int>(row.guard->nodes.size()) - 1);
+    if (!TryRow(r, passed)) {
+      if (TakeExhausted(r)) {
+        ExitState(source);
+        EnterState(row.retry->fallback_state);
+        return;
+      }
+      continue;
+    }
+    if (row.internal) {
+      RunActions(r);
+    } else {
+      ExitState(source);
+      RunActions(r);
+      EnterState(row.target);
+    }
+    return;
+  }
+}
+
+}  // namespace sortie::dsl

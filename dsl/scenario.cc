@@ -1,0 +1,345 @@
+#include "dsl/scenario.h"
+
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+#include "dsl/scenario_host.h"
+#include "dsl/text_trace_sink.h"
+#include "dsl/vector_trace_sink.h"
+
+namespace sortie::dsl {
+
+namespace {
+
+std::string_view Trim(std::string_view text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) {
+    text.remove_prefix(1);
+  }
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
+    text.remove_suffix(1);
+  }
+  return text;
+}
+
+std::vector<std::string> Words(std::string_view text) {
+  std::vector<std::string> words;
+  std::istringstream in{std::string(text)};
+  std::string word;
+  while (in >> word) words.push_back(word);
+  return words;
+}
+
+// "A --E--> B" -> from, event, to.
+bool ParseArrow(std::string_view text, std::string* from, std::string* event, std::string* to) {
+  const std::size_t tail = text.find("--");
+  const std::size_t head = text.find("-->", tail == std::string_view::npos ? 0 : tail + 2);
+  if (tail == std::string_view::npos || head == std::string_view::npos) return false;
+  *from = std::string(Trim(text.substr(0, tail)));
+  *event = std::string(Trim(text.substr(tail + 2, head - tail - 2)));
+  *to = std::string(Trim(text.substr(head + 3)));
+  return !from->empty() && !event->empty() && !to->empty();
+}
+
+}  // namespace
+
+std::optional<Scenario> ParseScenario(std::string_view text, const std::string& file,
+                                      std::string* error) {
+  Scenario scenario;
+  scenario.file = file;
+  std::istringstream lines{std::string(text)};
+  std::string raw;
+  int line_number = 0;
+  while (std::getline(lines, raw)) {
+    ++line_number;
+    std::string_view line = raw;
+    bool in_string = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (line[i] == '"') in_string = !in_string;
+      if (line[i] == '#' && !in_string) {
+        line = line.substr(0, i);
+        break;
+      }
+    }
+    line = Trim(line);
+    if (line.empty()) continue;
+    auto fail = [&](const std::string& reason) -> std::optional<Scenario> {
+      *error = file + ":" + std::to_string(line_number) + ": " + reason;
+      return std::nullopt;
+    };
+    const std::vector<std::string> words = Words(line);
+    ScenarioStep step;
+    step.line = line_number;
+    step.text = std::string(line);
+    std::string reason;
+    const std::string& verb = words[0];
+    if (verb == "mission") {
+      if (words.size() != 2) return fail("expected 'mission PATH'");
+      scenario.mission = words[1];
+      continue;
+    }
+    if (verb == "guard" || verb == "internal") {
+      const std::size_t equals = line.find('=');
+      if (equals == std::string_view::npos) return fail("expected '" + verb + " NAME = OUTCOME'");
+      step.name = std::string(Trim(line.substr(verb.size(), equals - verb.size())));
+      std::string_view outcome = Trim(line.substr(equals + 1));
+      if (verb == "guard") {
+        step.kind = ScenarioStep::Kind::kGuard;
+        if (outcome != "pass" && outcome != "fail") return fail("guard outcome is pass or fail");
+        step.flag = outcome == "pass";
+      } else {
+        step.kind = ScenarioStep::Kind::kInternal;
+        const std::size_t paren = outcome.find('(');
+        const std::string_view mode = Trim(outcome.substr(0, paren));
+        if (mode == "idle")
+          step.firing = 0;
+        else if (mode == "fire")
+          step.firing = 1;
+        else if (mode == "once")
+          step.firing = 2;
+        else
+          return fail("internal outcome is fire, once or idle");
+        if (paren != std::string_view::npos) {
+          auto call = ParseEventCall("Arguments" + std::string(outcome.substr(paren)), &reason);
+          if (!call) return fail(reason);
+          step.call = std::move(*call);
+        }
+      }
+    } else if (verb == "post") {
+      step.kind = ScenarioStep::Kind::kPost;
+      auto call = ParseEventCall(Trim(line.substr(4)), &reason);
+      if (!call) return fail(reason);
+      step.call = std::move(*call);
+    } else if (verb == "tick") {
+      step.kind = ScenarioStep::Kind::kTick;
+      if (words.size() > 2) return fail("expected 'tick [N]'");
+      step.count = words.size() == 2 ? std::atoi(words[1].c_str()) : 1;
+      if (step.count <= 0) return fail("tick count must be a positive integer");
+    } else if (verb == "advance") {
+      step.kind = ScenarioStep::Kind::kAdvance;
+      const auto value = ParseLiteral(Trim(line.substr(7)), &reason);
+      if (!value) return fail(reason);
+      if (value->dimension != Dimension::kTime || value->number < 0) {
+        return fail("advance takes a duration such as '2 s'");
+      }
+      step.seconds = value->number;
+    } else if (verb == "expect") {
+      if (words.size() < 2) return fail("expect what? (state, fired, rejected, ...)");
+      const std::string& what = words[1];
+      const std::string_view rest = Trim(line.substr(line.find(what) + what.size()));
+      if (what == "state") {
+        step.kind = ScenarioStep::Kind::kExpectState;
+        if (words.size() != 3) return fail("expected 'expect state STATE'");
+        step.name = words[2];
+      } else if (what == "fired" || what == "retry-exhausted") {
+        step.kind = what == "fired" ? ScenarioStep::Kind::kExpectFired
+                                    : ScenarioStep::Kind::kExpectRetryExhausted;
+        if (!ParseArrow(rest, &step.from, &step.event, &step.to)) {
+          return fail("expected 'expect " + what + " FROM --EVENT--> TO'");
+        }
+      } else if (what == "rejected") {
+        step.kind = ScenarioStep::Kind::kExpectRejected;
+        if (words.size() < 5 || words[3] != "in") {
+          return fail("expected 'expect rejected EVENT in STATE [because \"TEXT\"]'");
+        }
+        step.event = words[2];
+        step.name = words[4];
+        const std::size_t because = rest.find("because");
+        if (because != std::string_view::npos) {
+          std::string_view quoted = Trim(rest.substr(because + 7));
+          if (quoted.size() < 2 || quoted.front() != '"' || quoted.back() != '"') {
+            return fail("because takes a \"quoted\" text");
+          }
+          step.because = std::string(quoted.substr(1, quoted.size() - 2));
+        }
+      } else if (what == "refused") {
+        step.kind = ScenarioStep::Kind::kExpectRefused;
+        if (words.size() != 3) return fail("expected 'expect refused EVENT'");
+        step.event = words[2];
+      } else if (what == "timeout") {
+        step.kind = ScenarioStep::Kind::kExpectTimeout;
+        if (words.size() != 4 || words[2] != "in")
+          return fail("expected 'expect timeout in STATE'");
+        step.name = words[3];
+      } else if (what == "finished") {
+        step.kind = ScenarioStep::Kind::kExpectFinished;
+      } else if (what == "action") {
+        step.kind = ScenarioStep::Kind::kExpectAction;
+        if (words.size() == 3) {
+          step.count = -1;
+        } else if (words.size() == 5 && (words[4] == "times" || words[4] == "time")) {
+          step.count = std::atoi(words[3].c_str());
+        } else {
+          return fail("expected 'expect action NAME [N times]'");
+        }
+        step.name = words[2];
+      } else {
+        return fail("unknown expectation '" + what + "'");
+      }
+    } else {
+      return fail("unknown step '" + verb + "'");
+    }
+    scenario.steps.push_back(std::move(step));
+  }
+  if (scenario.mission.empty()) {
+    *error = file + ": missing 'mission PATH' line";
+    return std::nullopt;
+  }
+  return scenario;
+}
+
+int ScenarioRun::passed() const {
+  int n = 0;
+  for (const auto& r : results) n += r.passed ? 1 : 0;
+  return n;
+}
+int ScenarioRun::failed() const { return static_cast<int>(results.size()) - passed(); }
+
+ScenarioRun RunScenario(const Scenario& scenario, const MissionModel& model,
+                        const EngineMaker& make_engine) {
+  ScenarioRun run;
+  ScriptedHost host;
+  ManualClock clock;
+  VectorTraceSink sink;
+  std::unique_ptr<Engine> engine = make_engine(model, host, clock);
+  engine->AddSink(sink);
+  engine->Start();
+  std::size_t cursor = 0;  // trace expectations match in order, from here on
+  const double tick = model.tick_hz > 0 ? 1.0 / model.tick_hz : 0.02;
+  auto find = [&](auto predicate) -> int {
+    const auto& records = sink.records();
+    for (std::size_t i = cursor; i < records.size(); ++i) {
+      if (predicate(records[i])) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  for (const ScenarioStep& step : scenario.steps) {
+    ExpectationResult result;
+    result.line = step.line;
+    result.text = step.text;
+    int matched = -1;
+    switch (step.kind) {
+      case ScenarioStep::Kind::kGuard:
+        host.SetGuard(step.name, step.flag);
+        continue;
+      case ScenarioStep::Kind::kInternal: {
+        std::vector<Value> arguments;
+        if (!step.call.arguments.empty()) {
+          // The arguments are those of the event this internal action raises.
+          for (const State& state : model.states) {
+            for (const InternalAction& internal : state.internal_actions) {
+              if (internal.call.name != step.name || !arguments.empty()) continue;
+              EventCall call = step.call;
+              call.name = model.events[static_cast<std::size_t>(internal.event)].name;
+              int event = -1;
+              ResolveEventCall(model, call, &event, &arguments);
+            }
+          }
+        }
+        host.SetInternal(step.name,
+                         step.firing == 0   ? ScriptedHost::Firing::kIdle
+                         : step.firing == 1 ? ScriptedHost::Firing::kAlways
+                                            : ScriptedHost::Firing::kOnce,
+                         arguments);
+        continue;
+      }
+      case ScenarioStep::Kind::kPost:
+        PostEventCall(*engine, step.call);
+        engine->Drain();
+        continue;
+      case ScenarioStep::Kind::kTick:
+        for (int i = 0; i < step.count; ++i) {
+          clock.Advance(tick);
+          engine->Tick();
+        }
+        continue;
+      case ScenarioStep::Kind::kAdvance: {
+        const double start = clock.Now();
+        const long ticks = std::lround(step.seconds / tick);
+        for (long i = 1; i <= ticks; ++i) {
+          clock.Set(start + static_cast<double>(i) * tick);
+          engine->Tick();
+        }
+        clock.Set(start + step.seconds);
+        continue;
+      }
+      case ScenarioStep::Kind::kExpectState:
+        result.passed = engine->state_name() == step.name;
+        if (!result.passed) result.failure = "state is " + engine->state_name();
+        break;
+      case ScenarioStep::Kind::kExpectFinished:
+        result.passed = engine->finished();
+        if (!result.passed) result.failure = "still running in " + engine->state_name();
+        break;
+      case ScenarioStep::Kind::kExpectAction: {
+        const int count = host.ActionCount(step.name);
+        result.passed = step.count < 0 ? count > 0 : count == step.count;
+        if (!result.passed) {
+          result.failure = step.name + " ran " + std::to_string(count) + " times";
+        }
+        break;
+      }
+      case ScenarioStep::Kind::kExpectFired:
+      case ScenarioStep::Kind::kExpectRetryExhausted: {
+        const auto kind = step.kind == ScenarioStep::Kind::kExpectFired
+                              ? TraceRecord::Kind::kFired
+                              : TraceRecord::Kind::kRetryExhausted;
+        matched = find([&](const TraceRecord& r) {
+          return r.kind == kind && r.from == step.from && r.event == step.event && r.to == step.to;
+        });
+        break;
+      }
+      case ScenarioStep::Kind::kExpectRejected:
+        matched = find([&](const TraceRecord& r) {
+          return r.kind == TraceRecord::Kind::kRejected && r.event == step.event &&
+                 r.from == step.name && r.reason.find(step.because) != std::string::npos;
+        });
+        break;
+      case ScenarioStep::Kind::kExpectRefused:
+        matched = find([&](const TraceRecord& r) {
+          return r.kind == TraceRecord::Kind::kOperatorRefused && r.event == step.event;
+        });
+        break;
+      case ScenarioStep::Kind::kExpectTimeout:
+        matched = find([&](const TraceRecord& r) {
+          return r.kind == TraceRecord::Kind::kTimeout && r.from == step.name;
+        });
+        break;
+    }
+    const bool trace_expectation = step.kind == ScenarioStep::Kind::kExpectFired ||
+                                   step.kind == ScenarioStep::Kind::kExpectRetryExhausted ||
+                                   step.kind == ScenarioStep::Kind::kExpectRejected ||
+                                   step.kind == ScenarioStep::Kind::kExpectRefused ||
+                                   step.kind == ScenarioStep::Kind::kExpectTimeout;
+    if (trace_expectation) {
+      result.passed = matched >= 0;
+      if (result.passed) {
+        cursor = static_cast<std::size_t>(matched) + 1;
+      } else {
+        result.failure = "no such record in the trace after #" + std::to_string(cursor);
+      }
+    }
+    if (!result.passed && run.first_failure_record < 0) {
+      run.first_failure_record = static_cast<int>(cursor);
+    }
+    run.results.push_back(std::move(result));
+  }
+  run.trace = sink.records();
+  if (run.first_failure_record >= static_cast<int>(run.trace.size())) {
+    run.first_failure_record = static_cast<int>(run.trace.size()) - 1;
+  }
+  return run;
+}
+
+std::string TraceAround(const std::vector<TraceRecord>& trace, int at, int before, int after) {
+  std::string out;
+  const int begin = std::max(0, at - before);
+  const int end = std::min(static_cast<int>(trace.size()), at + after + 1);
+  for (int i = begin; i < end; ++i) {
+    out += (i == at ? "  >> " : "     ") + FormatTraceRecord(trace[static_cast<std::size_t>(i)]) +
+           "\n";
+  }
+  return out;
+}
+
+}  // namespace sortie::dsl

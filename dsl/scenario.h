@@ -1,0 +1,89 @@
+// Mission unit tests for users (`sortie test SCENARIO...`; format in docs/scenarios.md): a
+// scenario names a mission, scripts the outcomes of its guards and internal actions, posts
+// events, advances the mission clock, and states the expected states and trace records. It runs
+// on a ScriptedHost (dsl/scenario_host.h) and a ManualClock, on any Engine.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dsl/event_script.h"
+#include "dsl/interpreter.h"
+#include "dsl/trace.h"
+
+namespace sortie::dsl {
+
+struct ScenarioStep {
+  enum class Kind {
+    kGuard,                 // guard NAME = pass|fail
+    kInternal,              // internal NAME = fire|once|idle [(arg: value, ...)]
+    kPost,                  // post EVENT(args)
+    kTick,                  // tick [N]
+    kAdvance,               // advance DURATION (ticking at the mission's tick rate)
+    kExpectState,           // expect state S
+    kExpectFired,           // expect fired A --E--> B
+    kExpectRejected,        // expect rejected E in S [because "TEXT"]
+    kExpectRefused,         // expect refused E
+    kExpectTimeout,         // expect timeout in S
+    kExpectRetryExhausted,  // expect retry-exhausted A --E--> B
+    kExpectFinished,        // expect finished
+    kExpectAction,          // expect action NAME [N times]
+  };
+  Kind kind = Kind::kTick;
+  int line = 0;
+  std::string text;  // the line as written, for reports
+  std::string name;  // guard/internal/action name, state for state/timeout, event for rejected
+  std::string from, event, to;
+  std::string because;
+  bool flag = false;  // guard: passes
+  int count = 1;      // tick N; action N times (-1: at least once)
+  double seconds = 0.0;
+  int firing = 0;  // internal: 0 idle, 1 always, 2 once
+  EventCall call;  // post; internal (arguments)
+
+  bool is_expectation() const { return kind >= Kind::kExpectState; }
+};
+
+struct Scenario {
+  std::string file;
+  std::string mission;  // path as written (relative to the scenario file's folder)
+  std::vector<ScenarioStep> steps;
+};
+
+// nullopt with "FILE:LINE: reason" in `error` on a syntax error.
+std::optional<Scenario> ParseScenario(std::string_view text, const std::string& file,
+                                      std::string* error);
+
+struct ExpectationResult {
+  int line = 0;
+  std::string text;
+  bool passed = false;
+  std::string failure;  // why, when failed
+};
+
+struct ScenarioRun {
+  std::vector<ExpectationResult> results;
+  std::vector<TraceRecord> trace;
+  int first_failure_record = -1;  // trace index near the first failure, -1 if none
+  int passed() const;
+  int failed() const;
+};
+
+using EngineMaker =
+    std::function<std::unique_ptr<Engine>(const MissionModel&, BehaviourHost&, MissionClock&)>;
+
+// Runs the steps on a fresh engine; never throws.
+ScenarioRun RunScenario(const Scenario& scenario, const MissionModel& model,
+                        const EngineMaker& make_engine);
+
+// The trace from a few records before `at` to a few after, one FormatTraceRecord line each,
+// marking `at` with ">>".
+std::string TraceAround(const std::vector<TraceRecord>& trace, int at, int before = 4,
+                        int after = 3);
+
+}  // namespace sortie::dsl

@@ -1,0 +1,41 @@
+// The AR-marker tracker (Alvar in the thesis) over camera frames: it keeps each marker's last
+// detected pose and reports it with its age; it is healthy while frames arrive (within
+// frame_timeout_s), so a camera that stops responding makes the output invalid while a marker
+// that is merely hidden only ages and, after forget_after_s, drops out of the list.
+// Times in s on the caller's clock; poses in the camera optical frame (hw/tracker.h).
+#pragma once
+
+#include <limits>
+#include <map>
+#include <vector>
+
+#include "hw/driver_status.h"
+#include "hw/sim/camera_model.h"
+#include "hw/tracker.h"
+
+namespace sortie::hw::sim {
+
+struct ArMarkerTrackerConfig {
+  double frame_timeout_s = 0.5;
+  double forget_after_s = 1.0;
+};
+
+class ArMarkerTracker {
+ public:
+  explicit ArMarkerTracker(ArMarkerTrackerConfig config = {});
+
+  void OnFrame(double time_s, const std::vector<MarkerDetection>& detections);
+  TrackerOutput Output(double now_s) const;
+  DriverStatus Status(double now_s) const;
+
+ private:
+  struct Seen {
+    Eigen::Isometry3d pose_in_camera;
+    double time_s;
+  };
+  ArMarkerTrackerConfig config_;
+  std::map<int, Seen> last_seen_;
+  double last_frame_s_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace sortie::hw::sim

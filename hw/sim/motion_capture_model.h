@@ -1,0 +1,59 @@
+// The motion-capture system (§6.5.2) as a sensor model: body pose samples at a fixed rate (100 Hz)
+// with Gaussian noise, and dropouts that come in bursts (a two-state Markov chain per sample: a
+// dropout starts with `dropout_start_probability` and each dropped sample ends it with
+// 1 / mean_dropout_samples). A blocked system (the "lost while gripping" fault) delivers nothing.
+//
+// Noise: position N(0, σ_p² I) per axis (m); orientation a body-frame rotation exp([n]×) with
+// n ~ N(0, σ_r² I) (rad); velocity N(0, σ_v² I) (m/s). Each due sample draws the same count of
+// random numbers whatever happens to it, so a dropout or a fault does not shift later noise.
+// Times in s on the caller's clock (sim time).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+
+#include "hw/driver_status.h"
+#include "hw/pose_source.h"
+#include "hw/sim/random_stream.h"
+
+namespace sortie::hw::sim {
+
+struct MotionCaptureConfig {
+  double rate_hz = 100.0;
+  double position_noise_m = 0.001;
+  double orientation_noise_rad = 0.002;
+  double velocity_noise_mps = 0.01;
+  double dropout_start_probability = 0.001;  // per sample
+  double mean_dropout_samples = 5.0;         // mean burst length, samples (>= 1)
+  // Sample age for kDegraded (missed a sample or two) and kNotResponding.
+  double degraded_after_s = 0.025;
+  double timeout_s = 0.1;
+};
+
+class MotionCaptureModel {
+ public:
+  MotionCaptureModel(MotionCaptureConfig config, std::uint64_t seed);
+
+  // Called every simulation step with the true body state. When a sample is due (every
+  // 1/rate_hz from t = 0) and neither dropped nor blocked, it becomes Latest() and is returned.
+  std::optional<PoseMeasurement> Update(double time_s, const Eigen::Isometry3d& true_pose,
+                                        const Eigen::Vector3d& true_velocity, bool blocked);
+
+  const std::optional<PoseMeasurement>& Latest() const { return latest_; }
+  DriverStatus Status(double now_s) const;
+  const MotionCaptureConfig& config() const { return config_; }
+  std::uint64_t due_count() const { return due_count_; }
+  std::uint64_t dropped_count() const { return dropped_count_; }
+
+ private:
+  MotionCaptureConfig config_;
+  RandomStream random_;
+  std::uint64_t next_sample_index_ = 0;
+  std::uint64_t due_count_ = 0;
+  std::uint64_t dropped_count_ = 0;
+  bool in_dropout_ = false;
+  std::optional<PoseMeasurement> latest_;
+};
+
+}  // namespace sortie::hw::sim

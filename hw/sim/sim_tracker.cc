@@ -1,0 +1,93 @@
+#include "hw/sim/sim_tracker.h"
+
+#include "world/simulation.h"
+
+namespace sortie::hw::sim {
+namespace {
+
+CameraConfig WithRobotCamera(CameraConfig camera, const world::RobotDescription& robot) {
+  if (camera.horizontal_fov_rad <= 0.0) camera.horizontal_fov_rad = robot.camera_horizontal_fov;
+  if (camera.vertical_fov_rad <= 0.0) camera.vertical_fov_rad = robot.camera_vertical_fov;
+  if (camera.max_range_m <= 0.0) camera.max_range_m = robot.camera_range;
+  return camera;
+}
+
+}  // namespace
+
+SimTracker::SimTracker(const world::Simulation& simulation, SimTrackerConfig config,
+                       std::uint64_t trial_seed)
+    : simulation_(simulation),
+      camera_(WithRobotCamera(config.camera, simulation.world().robot), trial_seed),
+      tracker_(config.tracker) {}
+
+TrackerOutput SimTracker::Output() const { return tracker_.Output(simulation_.time()); }
+
+DriverStatus SimTracker::Status() const { return tracker_.Status(simulation_.time()); }
+
+Eigen::Isometry3d SimTracker::CameraInBody() const {
+  return simulation_.world().robot.camera_in_body;
+}
+
+void SimTracker::set_id_confusion(std::function<int(int)> confusion, double probability,
+                                  std::uint64_t seed) {
+  confusion_ = std::move(confusion);
+  confusion_probability_ = probability;
+  confusion_random_ = RandomStream(seed, "id_confusion");
+}
+
+std::vector<MarkerInWorld> SimTracker::MarkersInWorld() const {
+  const world::WorldDescription& world = simulation_.world();
+  std::vector<MarkerInWorld> markers;
+  for (const world::Package& package : world.packages) {
+    if (auto pose = simulation_.MarkerPose(package.marker_id)) {
+      markers.push_back({package.marker_id, *pose, package.marker_size});
+    }
+  }
+  for (const world::Slot& slot : world.slots) {
+    if (slot.marker) markers.push_back({slot.marker->id, slot.marker->pose, slot.marker->size});
+  }
+  for (const world::Marker& marker : world.markers) {
+    markers.push_back({marker.id, marker.pose, marker.size});
+  }
+  return markers;
+}
+
+bool SimTracker::LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
+  // The camera sits inside the quadrotor's collision box: step past hits on the robot's own body.
+  Eigen::Vector3d start = from;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const world::RayHit hit = simulation_.RayCast(start, to);
+    if (!hit.hit) return true;
+    if ((hit.point - to).norm() <= 0.01) return true;  // the marker's own surface
+    if (hit.kind != world::BodyKind::kQuadrotor) return false;
+    start = hit.point + (to - from).normalized() * 1e-3;
+  }
+  return false;
+}
+
+void SimTracker::AfterStep() {
+  const double now = simulation_.time();
+  if (!camera_.FrameDue(now) || camera_stopped_) return;
+  ++frame_count_;
+  const Eigen::Isometry3d camera_in_world =
+      simulation_.QuadrotorState().pose * simulation_.world().robot.camera_in_body;
+  std::vector<MarkerInWorld> markers = MarkersInWorld();
+  if (occluded_marker_ != -2) {
+    std::erase_if(markers, [&](const MarkerInWorld& m) {
+      return occluded_marker_ == -1 || m.id == occluded_marker_;
+    });
+  }
+  std::vector<MarkerDetection> detections = camera_.Observe(
+      camera_in_world, markers,
+      [this](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return LineOfSight(a, b); });
+  if (confusion_) {
+    for (MarkerDetection& detection : detections) {
+      if (confusion_random_.Bernoulli(confusion_probability_)) {
+        detection.id = confusion_(detection.id);
+      }
+    }
+  }
+  tracker_.OnFrame(now, detections);
+}
+
+}  // namespace sortie::hw::sim

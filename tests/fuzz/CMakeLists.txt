@@ -1,0 +1,15 @@
+# libFuzzer harnesses (configure with -DSORTIE_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++).
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SORTIE_FUZZ needs clang++ (libFuzzer); configure with CMAKE_CXX_COMPILER=clang++")
+endif()
+# The library under test is rebuilt with the sanitizers and coverage instrumentation.
+set(_dsl_sources)
+foreach(_name lexer parser checker diagnostics dot_export mission_model vocabulary)
+  list(APPEND _dsl_sources "${PROJECT_SOURCE_DIR}/dsl/${_name}.cc")
+endforeach()
+add_executable(mission_fuzz mission_fuzz.cc ${_dsl_sources})
+sortie_target_flags(mission_fuzz)
+target_compile_options(mission_fuzz PRIVATE -fsanitize=fuzzer,address,undefined
+                                            -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+target_link_options(mission_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(mission_fuzz PRIVATE Threads::Threads)

@@ -1,0 +1,756 @@
+#include "world/simulation.h"
+
+#include <btBulletDynamicsCommon.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "world/check.h"
+
+namespace sortie::world {
+namespace {
+
+// Collision margins: Bullet keeps box and cylinder surfaces at their true size (the margin lies
+// inside), but spheres and capsules grow by it; small objects need small margins.
+constexpr double kSmallMargin = 0.002;  // m
+constexpr double kPositionGain = 8.0;
+constexpr int kRobotGroup =
+    btBroadphaseProxy::CharacterFilter;  // collision group of robot parts   // 1/s, servo position
+                                         // loop before the speed limit
+// Bullet's hinge motor drives the relative rotation of body B about the hinge axis of body A;
+// with the hinge axis along body +y this is +1 (checked by ArmJointFollowsPositiveRateCommand).
+constexpr double kMotorSign = 1.0;
+
+btVector3 ToBullet(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d FromBullet(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+btTransform ToBullet(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix3d& r = pose.linear();
+  btMatrix3x3 basis(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1),
+                    r(2, 2));
+  return btTransform(basis, ToBullet(pose.translation()));
+}
+
+Eigen::Isometry3d FromBullet(const btTransform& transform) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& b = transform.getBasis();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.linear()(i, j) = b[i][j];
+  }
+  pose.translation() = FromBullet(transform.getOrigin());
+  return pose;
+}
+
+std::unique_ptr<btCollisionShape> MakeShape(const Shape& shape) {
+  switch (shape.kind) {
+    case ShapeKind::kBox:
+      return std::make_unique<btBoxShape>(ToBullet(shape.half_extents));
+    case ShapeKind::kCylinder:
+      return std::make_unique<btCylinderShapeZ>(
+          btVector3(shape.radius, shape.radius, 0.5 * shape.length));
+    case ShapeKind::kSphere:
+      return std::make_unique<btSphereShape>(shape.radius);
+    case ShapeKind::kCapsule:
+      return std::make_unique<btCapsuleShapeZ>(shape.radius, shape.length);
+  }
+  SORTIE_WORLD_CHECK(false, "unknown shape kind");
+}
+
+double WrapAngle(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
+
+// Angle of a direction in the body x-z plane as in robot_model.h: d = Ry(angle) e_x.
+double PlaneAngle(const Eigen::Vector3d& direction_in_body) {
+  return std::atan2(-direction_in_body.z(), direction_in_body.x());
+}
+
+void HashBytes(std::uint64_t& hash, const void* data, std::size_t size) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= bytes[i];
+    hash *= 1099511628211ull;
+  }
+}
+
+void HashDouble(std::uint64_t& hash, double value) { HashBytes(hash, &value, sizeof(value)); }
+
+}  // namespace
+
+struct Simulation::Impl {
+  WorldDescription world;
+  SimulationConfig config;
+  std::vector<StaticObject> statics;
+  std::shared_ptr<const octomap::OcTree> octree;
+
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_configuration;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> dynamics;
+
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btRigidBody>> static_bodies;
+  std::unique_ptr<btRigidBody> body;
+  std::unique_ptr<btRigidBody> upper_arm;
+  std::unique_ptr<btRigidBody> forearm;  // forearm and gripper
+  std::vector<std::unique_ptr<btRigidBody>> packages;
+  std::unique_ptr<btHingeConstraint> shoulder_hinge;
+  std::unique_ptr<btHingeConstraint> elbow_hinge;
+  std::unique_ptr<btTypedConstraint> grip;
+
+  // Forearm body frame: origin at the forearm+gripper centre of mass, z along d2; the
+  // forearm's shape frame (link centre) is at -forearm_com_offset along z.
+  double forearm_com_offset = 0.0;
+
+  double thrust = 0.0;
+  Eigen::Vector3d torque_body = Eigen::Vector3d::Zero();
+  Eigen::Vector3d external_force = Eigen::Vector3d::Zero();
+  bool position_mode = true;
+  double shoulder_target = 0.0, elbow_target = 0.0;
+  double shoulder_rate_command = 0.0, elbow_rate_command = 0.0;
+  bool gripper_engaged = false;
+  std::optional<int> attached;
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+  std::int64_t steps = 0;
+  CrashInfo crash;
+
+  // Body poses relative to the quadrotor body for a given arm configuration.
+  Eigen::Isometry3d UpperArmInBody(double shoulder) const {
+    RobotConfiguration arm;
+    arm.shoulder = shoulder;
+    return RobotPartPoses(world.robot, arm)[static_cast<std::size_t>(RobotPart::kUpperArm)];
+  }
+  Eigen::Isometry3d ForearmInBody(double shoulder, double elbow) const {
+    RobotConfiguration arm;
+    arm.shoulder = shoulder;
+    arm.elbow = elbow;
+    Eigen::Isometry3d pose =
+        RobotPartPoses(world.robot, arm)[static_cast<std::size_t>(RobotPart::kForearm)];
+    pose.translation() += pose.linear().col(2) * forearm_com_offset;
+    return pose;
+  }
+
+  btRigidBody* AddBody(double mass, btCollisionShape* shape, const Eigen::Isometry3d& pose,
+                       const btVector3& inertia, BodyKind kind, int index, double friction) {
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
+    info.m_startWorldTransform = ToBullet(pose);
+    info.m_friction = friction;
+    info.m_restitution = 0.0;
+    auto rigid = std::make_unique<btRigidBody>(info);
+    rigid->setUserIndex(static_cast<int>(kind));
+    rigid->setUserIndex2(index);
+    btRigidBody* raw = rigid.get();
+    if (kind == BodyKind::kStatic) {
+      dynamics->addRigidBody(raw);
+      static_bodies.push_back(std::move(rigid));
+    } else if (kind == BodyKind::kPackage) {
+      dynamics->addRigidBody(raw);
+      packages.push_back(std::move(rigid));
+    } else {
+      // The robot's own parts never collide with each other (the hinges keep them apart).
+      raw->setActivationState(DISABLE_DEACTIVATION);
+      dynamics->addRigidBody(raw, kRobotGroup, btBroadphaseProxy::AllFilter & ~kRobotGroup);
+      if (kind == BodyKind::kQuadrotor) body = std::move(rigid);
+      if (kind == BodyKind::kUpperArm) upper_arm = std::move(rigid);
+      if (kind == BodyKind::kForearm) forearm = std::move(rigid);
+    }
+    return raw;
+  }
+
+  btCollisionShape* Keep(std::unique_ptr<btCollisionShape> shape) {
+    shapes.push_back(std::move(shape));
+    return shapes.back().get();
+  }
+
+  void Build(double shoulder, double elbow) {
+    collision_configuration = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(collision_configuration.get());
+    broadphase = std::make_unique<btDbvtBroadphase>();
+    solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+    dynamics = std::make_unique<btDiscreteDynamicsWorld>(
+        dispatcher.get(), broadphase.get(), solver.get(), collision_configuration.get());
+    dynamics->setGravity(btVector3(0, 0, -world.gravity));
+    // Static bodies never move: do not recompute their bounding boxes every step.
+    dynamics->setForceUpdateAllAabbs(false);
+    btContactSolverInfo& info = dynamics->getSolverInfo();
+    info.m_numIterations = config.solver_iterations;
+    info.m_splitImpulse = 1;
+    // Warm starting and the solver's default randomisation are deterministic (seeded per solver);
+    // keep SOLVER_RANDMIZE_ORDER off anyway.
+    info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+
+    // Static environment.
+    for (std::size_t i = 0; i < statics.size(); ++i) {
+      const StaticObject& object = statics[i];
+      btCollisionShape* shape = Keep(MakeShape(object.shape));
+      AddBody(0.0, shape, object.pose, btVector3(0, 0, 0), BodyKind::kStatic, static_cast<int>(i),
+              object.friction);
+    }
+    if (octree && config.include_octomap) {
+      auto compound = std::make_unique<btCompoundShape>(true, 1024);
+      const double resolution = octree->getResolution();
+      auto cube = std::make_unique<btBoxShape>(btVector3(0.5, 0.5, 0.5) * resolution);
+      btBoxShape* cube_raw = cube.get();
+      Keep(std::move(cube));
+      for (auto it = octree->begin_leafs(), end = octree->end_leafs(); it != end; ++it) {
+        if (!octree->isNodeOccupied(*it)) continue;
+        const octomap::point3d c = it.getCoordinate();
+        btCollisionShape* child = cube_raw;
+        if (std::abs(it.getSize() - resolution) > 1e-9) {
+          child = Keep(std::make_unique<btBoxShape>(btVector3(0.5, 0.5, 0.5) * it.getSize()));
+        }
+        btTransform transform;
+        transform.setIdentity();
+        transform.setOrigin(btVector3(c.x(), c.y(), c.z()));
+        compound->addChildShape(transform, child);
+      }
+      btCollisionShape* shape = Keep(std::move(compound));
+      AddBody(0.0, shape, Eigen::Isometry3d::Identity(), btVector3(0, 0, 0), BodyKind::kStatic,
+              static_cast<int>(statics.size()), 0.8);
+    }
+
+    // Quadrotor body.
+    const RobotDescription& robot = world.robot;
+    {
+      auto box = std::make_unique<btBoxShape>(ToBullet(robot.body_half_extents));
+      box->setMargin(0.01);
+      btCollisionShape* shape = Keep(std::move(box));
+      AddBody(robot.body_mass, shape, world.start_pose, ToBullet(robot.body_inertia_diagonal),
+              BodyKind::kQuadrotor, 0, 0.6);
+      body->setDamping(config.body_linear_damping, config.body_angular_damping);
+    }
+    // Upper arm: a capsule, frame at the link centre, z along d1.
+    {
+      auto capsule = std::make_unique<btCapsuleShapeZ>(robot.link_radius, robot.upper_arm_length);
+      capsule->setMargin(kSmallMargin);
+      btVector3 inertia;
+      capsule->calculateLocalInertia(robot.upper_arm_mass, inertia);
+      btCollisionShape* shape = Keep(std::move(capsule));
+      AddBody(robot.upper_arm_mass, shape, world.start_pose * UpperArmInBody(shoulder), inertia,
+              BodyKind::kUpperArm, 0, 0.5);
+    }
+    // Forearm with the gripper: compound about the common centre of mass.
+    {
+      const double gripper_centre = 0.5 * robot.forearm_length + 0.5 * robot.gripper_length;
+      const double total = robot.forearm_mass + robot.gripper_mass;
+      forearm_com_offset = robot.gripper_mass * gripper_centre / total;
+      auto compound = std::make_unique<btCompoundShape>(false, 2);
+      auto capsule = std::make_unique<btCapsuleShapeZ>(robot.link_radius, robot.forearm_length);
+      capsule->setMargin(kSmallMargin);
+      auto disc = std::make_unique<btCylinderShapeZ>(
+          btVector3(robot.gripper_radius, robot.gripper_radius, 0.5 * robot.gripper_length));
+      disc->setMargin(kSmallMargin);
+      btTransform child;
+      child.setIdentity();
+      child.setOrigin(btVector3(0, 0, -forearm_com_offset));
+      compound->addChildShape(child, capsule.get());
+      child.setOrigin(btVector3(0, 0, gripper_centre - forearm_com_offset));
+      compound->addChildShape(child, disc.get());
+      Keep(std::move(capsule));
+      Keep(std::move(disc));
+      // Rod plus disc inertia about the common centre of mass (x, y across the axis).
+      const double l2 = robot.forearm_length;
+      const double rod =
+          robot.forearm_mass * (l2 * l2 / 12.0 + forearm_com_offset * forearm_com_offset);
+      const double rg = robot.gripper_radius;
+      const double disc_lever = gripper_centre - forearm_com_offset;
+      const double disc_inertia =
+          robot.gripper_mass * (rg * rg / 4.0 + robot.gripper_length * robot.gripper_length / 12.0 +
+                                disc_lever * disc_lever);
+      const double axial = 0.5 * robot.forearm_mass * robot.link_radius * robot.link_radius +
+                           0.5 * robot.gripper_mass * rg * rg;
+      btCollisionShape* shape = Keep(std::move(compound));
+      AddBody(total, shape, world.start_pose * ForearmInBody(shoulder, elbow),
+              btVector3(rod + disc_inertia, rod + disc_inertia, axial), BodyKind::kForearm, 0, 0.6);
+    }
+    // Hinges: frames whose z axis is body +y, angle measured about it (useReferenceFrameA).
+    {
+      Eigen::Isometry3d joint = Eigen::Isometry3d::Identity();
+      joint.linear().col(0) = Eigen::Vector3d::UnitX();
+      joint.linear().col(1) = -Eigen::Vector3d::UnitZ();
+      joint.linear().col(2) = Eigen::Vector3d::UnitY();
+      joint.translation() = robot.shoulder_in_body;
+      const Eigen::Isometry3d shoulder_in_link = UpperArmInBody(0.0).inverse() * joint;
+      shoulder_hinge = std::make_unique<btHingeConstraint>(*body, *upper_arm, ToBullet(joint),
+                                                           ToBullet(shoulder_in_link), true);
+      Eigen::Isometry3d elbow_joint = joint;
+      elbow_joint.translation() =
+          robot.shoulder_in_body + robot.upper_arm_length * Eigen::Vector3d::UnitX();
+      const Eigen::Isometry3d elbow_in_upper = UpperArmInBody(0.0).inverse() * elbow_joint;
+      const Eigen::Isometry3d elbow_in_forearm = ForearmInBody(0.0, 0.0).inverse() * elbow_joint;
+      elbow_hinge = std::make_unique<btHingeConstraint>(
+          *upper_arm, *forearm, ToBullet(elbow_in_upper), ToBullet(elbow_in_forearm), true);
+      for (btHingeConstraint* hinge : {shoulder_hinge.get(), elbow_hinge.get()}) {
+        hinge->enableAngularMotor(true, 0.0, robot.joint_max_torque * config.time_step);
+        dynamics->addConstraint(hinge, true);
+      }
+    }
+
+    // Packages.
+    for (std::size_t i = 0; i < world.packages.size(); ++i) {
+      const Package& package = world.packages[i];
+      auto box = std::make_unique<btBoxShape>(ToBullet(package.HalfExtents()));
+      box->setMargin(kSmallMargin);
+      btVector3 inertia;
+      box->calculateLocalInertia(package.mass, inertia);
+      btCollisionShape* shape = Keep(std::move(box));
+      btRigidBody* rigid = AddBody(package.mass, shape, package.pose, inertia, BodyKind::kPackage,
+                                   static_cast<int>(i), package.friction);
+      rigid->setDamping(0.05, 0.1);
+      if (!config.enable_sleeping) rigid->setActivationState(DISABLE_DEACTIVATION);
+    }
+    shoulder_target = shoulder;
+    elbow_target = elbow;
+  }
+
+  ArmState Joints() const {
+    const Eigen::Matrix3d body_rotation = FromBullet(body->getWorldTransform()).linear();
+    const Eigen::Matrix3d upper = FromBullet(upper_arm->getWorldTransform()).linear();
+    const Eigen::Matrix3d fore = FromBullet(forearm->getWorldTransform()).linear();
+    ArmState state;
+    state.shoulder = PlaneAngle(body_rotation.transpose() * upper.col(2));
+    const double forearm_angle = PlaneAngle(body_rotation.transpose() * fore.col(2));
+    state.elbow = WrapAngle(forearm_angle - state.shoulder);
+    const Eigen::Vector3d axis = body_rotation.col(1);
+    const Eigen::Vector3d w_body = FromBullet(body->getAngularVelocity());
+    const Eigen::Vector3d w_upper = FromBullet(upper_arm->getAngularVelocity());
+    const Eigen::Vector3d w_fore = FromBullet(forearm->getAngularVelocity());
+    state.shoulder_rate = (w_upper - w_body).dot(axis);
+    state.elbow_rate = (w_fore - w_upper).dot(axis);
+    return state;
+  }
+
+  Eigen::Isometry3d GripperFrame() const {
+    // Forearm end (gripper base), z along d2.
+    Eigen::Isometry3d pose = FromBullet(forearm->getWorldTransform());
+    pose.translation() +=
+        pose.linear().col(2) * (0.5 * world.robot.forearm_length - forearm_com_offset);
+    return pose;
+  }
+
+  Eigen::Isometry3d EndEffector() const {
+    Eigen::Isometry3d pose = GripperFrame();
+    pose.translation() += pose.linear().col(2) * world.robot.gripper_length;
+    return pose;
+  }
+
+  bool WithinTolerance(int index) const {
+    const Package& package = world.packages[static_cast<std::size_t>(index)];
+    const Eigen::Isometry3d plate =
+        FromBullet(packages[static_cast<std::size_t>(index)]->getWorldTransform()) *
+        package.plate_in_package;
+    const Eigen::Isometry3d effector = EndEffector();
+    const Eigen::Vector3d normal = plate.linear().col(2);
+    const Eigen::Vector3d offset = effector.translation() - plate.translation();
+    const double perpendicular = offset.dot(normal);
+    const double parallel = (offset - perpendicular * normal).norm();
+    const double facing = -effector.linear().col(2).dot(normal);
+    const RobotDescription& robot = world.robot;
+    // Slightly behind the plate surface is allowed: contacts penetrate by a few millimetres.
+    return perpendicular >= -0.005 && perpendicular <= robot.attach_perpendicular_tolerance &&
+           parallel <= robot.attach_parallel_tolerance &&
+           facing >= std::cos(robot.attach_max_angle);
+  }
+
+  void Attach(int index) {
+    btRigidBody& package = *packages[static_cast<std::size_t>(index)];
+    const btTransform in_forearm =
+        forearm->getWorldTransform().inverse() * package.getWorldTransform();
+    btTransform identity;
+    identity.setIdentity();
+    grip = std::make_unique<btFixedConstraint>(*forearm, package, in_forearm, identity);
+    dynamics->addConstraint(grip.get(), true);
+    package.setActivationState(DISABLE_DEACTIVATION);
+    attached = index;
+  }
+
+  void Release() {
+    if (!attached) return;
+    dynamics->removeConstraint(grip.get());
+    grip.reset();
+    btRigidBody& package = *packages[static_cast<std::size_t>(*attached)];
+    package.forceActivationState(ACTIVE_TAG);
+    package.activate(true);
+    if (!config.enable_sleeping) package.setActivationState(DISABLE_DEACTIVATION);
+    attached.reset();
+  }
+
+  void UpdateServos() {
+    const RobotDescription& robot = world.robot;
+    const ArmState state = Joints();
+    double shoulder_rate = shoulder_rate_command;
+    double elbow_rate = elbow_rate_command;
+    if (position_mode) {
+      shoulder_rate = kPositionGain * (shoulder_target - state.shoulder);
+      elbow_rate = kPositionGain * (elbow_target - state.elbow);
+    }
+    // Stop at the joint limits.
+    if ((state.shoulder >= robot.shoulder_max && shoulder_rate > 0) ||
+        (state.shoulder <= robot.shoulder_min && shoulder_rate < 0)) {
+      shoulder_rate = 0.0;
+    }
+    if ((state.elbow >= robot.elbow_max && elbow_rate > 0) ||
+        (state.elbow <= robot.elbow_min && elbow_rate < 0)) {
+      elbow_rate = 0.0;
+    }
+    const double limit = robot.joint_speed_limit;
+    shoulder_rate = std::clamp(shoulder_rate, -limit, limit);
+    elbow_rate = std::clamp(elbow_rate, -limit, limit);
+    const double max_impulse = robot.joint_max_torque * config.time_step;
+    shoulder_hinge->enableAngularMotor(true, kMotorSign * shoulder_rate, max_impulse);
+    elbow_hinge->enableAngularMotor(true, kMotorSign * elbow_rate, max_impulse);
+  }
+
+  BodyKind KindOf(const btCollisionObject* object) const {
+    return static_cast<BodyKind>(object->getUserIndex());
+  }
+
+  void DetectCrash(double speed) {
+    if (crash.crashed) return;
+    const int manifolds = dispatcher->getNumManifolds();
+    for (int m = 0; m < manifolds; ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      if (manifold->getNumContacts() == 0) continue;
+      const btCollisionObject* a = manifold->getBody0();
+      const btCollisionObject* b = manifold->getBody1();
+      const BodyKind kind_a = KindOf(a);
+      const BodyKind kind_b = KindOf(b);
+      const bool robot_a = kind_a == BodyKind::kQuadrotor || kind_a == BodyKind::kUpperArm ||
+                           kind_a == BodyKind::kForearm;
+      const bool robot_b = kind_b == BodyKind::kQuadrotor || kind_b == BodyKind::kUpperArm ||
+                           kind_b == BodyKind::kForearm;
+      if (robot_a == robot_b) continue;  // robot-robot (excluded anyway) or environment only
+      const btCollisionObject* robot_object = robot_a ? a : b;
+      const btCollisionObject* other = robot_a ? b : a;
+      for (int c = 0; c < manifold->getNumContacts(); ++c) {
+        const btManifoldPoint& point = manifold->getContactPoint(c);
+        if (point.getDistance() > 0.001) continue;
+        if (KindOf(robot_object) == BodyKind::kForearm) {
+          // Contacts on the gripper disc (the forearm's far end) are handling, not crashes.
+          const btVector3 local = robot_a ? point.m_localPointA : point.m_localPointB;
+          const double gripper_start = 0.5 * world.robot.forearm_length - forearm_com_offset;
+          if (local.z() >= gripper_start - 0.005) continue;
+        }
+        const double impulse = point.getAppliedImpulse();
+        if (impulse > config.crash_impulse || speed > config.crash_speed) {
+          crash.crashed = true;
+          crash.time = static_cast<double>(steps) * config.time_step;
+          crash.robot_body = KindOf(robot_object);
+          crash.other = KindOf(other);
+          crash.other_index = other->getUserIndex2();
+          crash.impulse = impulse;
+          crash.speed = speed;
+          return;
+        }
+      }
+    }
+  }
+
+  void Step() {
+    UpdateServos();
+    const btMatrix3x3& rotation = body->getWorldTransform().getBasis();
+    body->applyCentralForce(rotation * btVector3(0, 0, thrust) + ToBullet(external_force));
+    body->applyTorque(rotation * ToBullet(torque_body));
+    const btVector3 velocity_before = body->getLinearVelocity();
+    dynamics->stepSimulation(config.time_step, 0, config.time_step);
+    ++steps;
+    acceleration = FromBullet((body->getLinearVelocity() - velocity_before) / config.time_step);
+    if (gripper_engaged && !attached) {
+      for (int i = 0; i < static_cast<int>(packages.size()); ++i) {
+        if (WithinTolerance(i)) {
+          Attach(i);
+          break;
+        }
+      }
+    }
+    DetectCrash(velocity_before.length());
+  }
+
+  std::vector<const btRigidBody*> DynamicBodies() const {
+    std::vector<const btRigidBody*> all = {body.get(), upper_arm.get(), forearm.get()};
+    for (const auto& package : packages) all.push_back(package.get());
+    return all;
+  }
+};
+
+Simulation::Simulation(const WorldDescription& world, const SimulationConfig& config,
+                       double initial_shoulder, double initial_elbow)
+    : Simulation(world, LoadOctomap(world), config, initial_shoulder, initial_elbow) {}
+
+Simulation::Simulation(const WorldDescription& world, std::shared_ptr<const octomap::OcTree> octree,
+                       const SimulationConfig& config, double initial_shoulder,
+                       double initial_elbow)
+    : impl_(std::make_unique<Impl>()) {
+  SORTIE_WORLD_CHECK(config.time_step > 0.0 && config.time_step <= 0.01,
+                     "simulation time step must lie in (0, 10 ms]");
+  impl_->world = world;
+  impl_->config = config;
+  impl_->statics = world.AllStaticObjects();
+  impl_->octree = std::move(octree);
+  impl_->Build(initial_shoulder, initial_elbow);
+}
+
+Simulation::~Simulation() {
+  Impl& impl = *impl_;
+  if (impl.grip) impl.dynamics->removeConstraint(impl.grip.get());
+  impl.dynamics->removeConstraint(impl.shoulder_hinge.get());
+  impl.dynamics->removeConstraint(impl.elbow_hinge.get());
+  for (const btRigidBody* rigid : impl.DynamicBodies()) {
+    impl.dynamics->removeRigidBody(const_cast<btRigidBody*>(rigid));
+  }
+  for (auto& rigid : impl.static_bodies) impl.dynamics->removeRigidBody(rigid.get());
+}
+
+void Simulation::Step() { impl_->Step(); }
+
+void Simulation::StepMany(int count) {
+  for (int i = 0; i < count; ++i) impl_->Step();
+}
+
+void Simulation::Advance(double seconds) {
+  StepMany(static_cast<int>(std::llround(seconds / impl_->config.time_step)));
+}
+
+double Simulation::time() const {
+  return static_cast<double>(impl_->steps) * impl_->config.time_step;
+}
+std::int64_t Simulation::step_count() const { return impl_->steps; }
+double Simulation::time_step() const { return impl_->config.time_step; }
+
+void Simulation::SetRotorWrench(double thrust, const Eigen::Vector3d& torque_body) {
+  impl_->thrust = thrust;
+  impl_->torque_body = torque_body;
+}
+
+void Simulation::SetExternalForce(const Eigen::Vector3d& force_world) {
+  impl_->external_force = force_world;
+}
+
+BodyState Simulation::QuadrotorState() const {
+  return {FromBullet(impl_->body->getWorldTransform()),
+          FromBullet(impl_->body->getLinearVelocity()),
+          FromBullet(impl_->body->getAngularVelocity())};
+}
+
+Eigen::Vector3d Simulation::QuadrotorAcceleration() const { return impl_->acceleration; }
+
+double Simulation::RobotMass() const {
+  double mass = impl_->world.robot.TotalMass();
+  if (impl_->attached)
+    mass += impl_->world.packages[static_cast<std::size_t>(*impl_->attached)].mass;
+  return mass;
+}
+
+void Simulation::SetQuadrotorState(const BodyState& state) {
+  Impl& impl = *impl_;
+  const ArmState joints = impl.Joints();
+  const Eigen::Isometry3d old_body = FromBullet(impl.body->getWorldTransform());
+  std::vector<btRigidBody*> moving = {impl.body.get(), impl.upper_arm.get(), impl.forearm.get()};
+  if (impl.attached)
+    moving.push_back(impl.packages[static_cast<std::size_t>(*impl.attached)].get());
+  for (btRigidBody* rigid : moving) {
+    const Eigen::Isometry3d relative = old_body.inverse() * FromBullet(rigid->getWorldTransform());
+    const Eigen::Isometry3d pose = state.pose * relative;
+    rigid->setWorldTransform(ToBullet(pose));
+    rigid->setCenterOfMassTransform(ToBullet(pose));
+    const Eigen::Vector3d r = pose.translation() - state.pose.translation();
+    rigid->setLinearVelocity(ToBullet(state.linear_velocity + state.angular_velocity.cross(r)));
+    rigid->setAngularVelocity(ToBullet(state.angular_velocity));
+    rigid->activate(true);
+  }
+  (void)joints;
+}
+
+void Simulation::SetJointTargets(double shoulder, double elbow) {
+  const RobotDescription& robot = impl_->world.robot;
+  impl_->position_mode = true;
+  impl_->shoulder_target = std::clamp(shoulder, robot.shoulder_min, robot.shoulder_max);
+  impl_->elbow_target = std::clamp(elbow, robot.elbow_min, robot.elbow_max);
+}
+
+void Simulation::SetJointVelocities(double shoulder_rate, double elbow_rate) {
+  impl_->position_mode = false;
+  impl_->shoulder_rate_command = shoulder_rate;
+  impl_->elbow_rate_command = elbow_rate;
+}
+
+ArmState Simulation::JointState() const { return impl_->Joints(); }
+
+RobotConfiguration Simulation::Configuration() const {
+  const ArmState joints = impl_->Joints();
+  RobotConfiguration config;
+  config.body_pose = FromBullet(impl_->body->getWorldTransform());
+  config.shoulder = joints.shoulder;
+  config.elbow = joints.elbow;
+  return config;
+}
+
+void Simulation::SetGripperEngaged(bool engaged) {
+  impl_->gripper_engaged = engaged;
+  if (!engaged) impl_->Release();
+}
+
+GripperState Simulation::Gripper() const {
+  return {impl_->gripper_engaged, impl_->attached, impl_->attached.has_value()};
+}
+
+std::optional<Eigen::Isometry3d> Simulation::AttachedPackageInGripper() const {
+  if (!impl_->attached) return std::nullopt;
+  return impl_->GripperFrame().inverse() *
+         FromBullet(
+             impl_->packages[static_cast<std::size_t>(*impl_->attached)]->getWorldTransform());
+}
+
+bool Simulation::WithinAttachTolerance(int package_index) const {
+  SORTIE_WORLD_CHECK(package_index >= 0 && package_index < package_count(),
+                     "package index out of range");
+  return impl_->WithinTolerance(package_index);
+}
+
+Eigen::Isometry3d Simulation::EndEffectorPose() const { return impl_->EndEffector(); }
+
+int Simulation::package_count() const { return static_cast<int>(impl_->packages.size()); }
+
+BodyState Simulation::PackageState(int index) const {
+  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  const btRigidBody& rigid = *impl_->packages[static_cast<std::size_t>(index)];
+  return {FromBullet(rigid.getWorldTransform()), FromBullet(rigid.getLinearVelocity()),
+          FromBullet(rigid.getAngularVelocity())};
+}
+
+bool Simulation::PackageSleeping(int index) const {
+  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  return impl_->packages[static_cast<std::size_t>(index)]->getActivationState() == ISLAND_SLEEPING;
+}
+
+void Simulation::SetPackagePose(int index, const Eigen::Isometry3d& pose) {
+  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  if (impl_->attached && *impl_->attached == index) impl_->Release();
+  btRigidBody& rigid = *impl_->packages[static_cast<std::size_t>(index)];
+  rigid.setWorldTransform(ToBullet(pose));
+  rigid.setCenterOfMassTransform(ToBullet(pose));
+  rigid.setLinearVelocity(btVector3(0, 0, 0));
+  rigid.setAngularVelocity(btVector3(0, 0, 0));
+  rigid.activate(true);
+}
+
+std::optional<Eigen::Isometry3d> Simulation::MarkerPose(int marker_id) const {
+  const WorldDescription& world = impl_->world;
+  for (std::size_t i = 0; i < world.packages.size(); ++i) {
+    if (world.packages[i].marker_id == marker_id) {
+      return FromBullet(impl_->packages[i]->getWorldTransform()) *
+             world.packages[i].marker_in_package;
+    }
+  }
+  for (const Slot& slot : world.slots) {
+    if (slot.marker && slot.marker->id == marker_id) return slot.marker->pose;
+  }
+  for (const Marker& marker : world.markers) {
+    if (marker.id == marker_id) return marker.pose;
+  }
+  return std::nullopt;
+}
+
+std::optional<int> Simulation::PackageSlot(int index) const {
+  const BodyState state = PackageState(index);
+  const Package& package = impl_->world.packages[static_cast<std::size_t>(index)];
+  for (const Slot& slot : impl_->world.slots) {
+    // The centre sits half the package height above the surface when resting.
+    const Eigen::Vector3d bottom =
+        state.pose.translation() - Eigen::Vector3d(0, 0, 0.5 * package.size.z());
+    if (slot.Contains(bottom, 0.05)) return slot.id;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// Closest hit, ignoring the quadrotor body (the camera sits inside its collision box).
+struct RayCallback : btCollisionWorld::ClosestRayResultCallback {
+  RayCallback(const btVector3& from, const btVector3& to, const btCollisionObject* ignored)
+      : ClosestRayResultCallback(from, to), ignored_(ignored) {}
+  bool needsCollision(btBroadphaseProxy* proxy) const override {
+    if (proxy->m_clientObject == ignored_) return false;
+    return ClosestRayResultCallback::needsCollision(proxy);
+  }
+  const btCollisionObject* ignored_;
+};
+
+}  // namespace
+
+RayHit Simulation::RayCast(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
+  RayCallback callback(ToBullet(from), ToBullet(to), impl_->body.get());
+  impl_->dynamics->rayTest(ToBullet(from), ToBullet(to), callback);
+  RayHit hit;
+  if (!callback.hasHit()) return hit;
+  hit.hit = true;
+  hit.kind = impl_->KindOf(callback.m_collisionObject);
+  hit.index = callback.m_collisionObject->getUserIndex2();
+  hit.fraction = callback.m_closestHitFraction;
+  hit.point = FromBullet(callback.m_hitPointWorld);
+  hit.normal = FromBullet(callback.m_hitNormalWorld);
+  return hit;
+}
+
+bool Simulation::LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
+                             double tolerance) const {
+  const double length = (target - from).norm();
+  if (length <= tolerance) return true;
+  const RayHit hit = RayCast(from, target);
+  if (!hit.hit) return true;
+  return (hit.point - target).norm() <= tolerance;
+}
+
+std::vector<Contact> Simulation::Contacts() const {
+  std::vector<Contact> contacts;
+  btCollisionDispatcher& dispatcher = *impl_->dispatcher;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    for (int c = 0; c < manifold->getNumContacts(); ++c) {
+      const btManifoldPoint& point = manifold->getContactPoint(c);
+      if (point.getDistance() > 0.001) continue;
+      Contact contact;
+      contact.kind_a = impl_->KindOf(manifold->getBody0());
+      contact.kind_b = impl_->KindOf(manifold->getBody1());
+      contact.index_a = manifold->getBody0()->getUserIndex2();
+      contact.index_b = manifold->getBody1()->getUserIndex2();
+      contact.point = FromBullet(point.getPositionWorldOnA());
+      contact.impulse = point.getAppliedImpulse();
+      contact.distance = point.getDistance();
+      contacts.push_back(contact);
+    }
+  }
+  return contacts;
+}
+
+CrashInfo Simulation::Crash() const { return impl_->crash; }
+
+std::uint64_t Simulation::StateHash() const {
+  std::uint64_t hash = 14695981039346656037ull;
+  const Impl& impl = *impl_;
+  HashBytes(hash, &impl.steps, sizeof(impl.steps));
+  for (const btRigidBody* rigid : impl.DynamicBodies()) {
+    const btTransform& transform = rigid->getWorldTransform();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) HashDouble(hash, transform.getBasis()[i][j]);
+      HashDouble(hash, transform.getOrigin()[i]);
+      HashDouble(hash, rigid->getLinearVelocity()[i]);
+      HashDouble(hash, rigid->getAngularVelocity()[i]);
+    }
+    const int activation = rigid->getActivationState();
+    HashBytes(hash, &activation, sizeof(activation));
+  }
+  HashDouble(hash, impl.shoulder_target);
+  HashDouble(hash, impl.elbow_target);
+  const int attached = impl.attached.value_or(-1);
+  HashBytes(hash, &attached, sizeof(attached));
+  HashBytes(hash, &impl.gripper_engaged, sizeof(impl.gripper_engaged));
+  return hash;
+}
+
+const WorldDescription& Simulation::world() const { return impl_->world; }
+const std::vector<StaticObject>& Simulation::StaticObjects() const { return impl_->statics; }
+
+}  // namespace sortie::world

@@ -1,0 +1,176 @@
+// The Bullet simulation of the aerial manipulator in its world: the quadrotor body driven by a
+// thrust along body z and body torques, the 2-DOF arm as motorised hinges (speed-limited servos),
+// the magnetic gripper as a fixed constraint to a package's mating plate, packages as dynamic
+// boxes, and the static environment (and OctoMap cells) from the same world description.
+//
+// Frames and units: world frame z up, metres, seconds, kilograms, newtons; body frame as in
+// robot_model.h. Inputs are held (zero-order hold) until changed; Step() advances one fixed step.
+//
+// Determinism: one Simulation is single-threaded and uses no randomness; the same world, config
+// and sequence of calls gives the same state bit for bit (StateHash()).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "world/robot_model.h"
+#include "world/world_file.h"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace sortie::world {
+
+struct SimulationConfig {
+  // 1 kHz, the finest step the real-time goal allows: contacts of 120-170 g packages on the
+  // table and shelf and the fixed gripper constraint against a 2.4 kg body stay stiff. With 10
+  // solver iterations the chained elbow servo lags its commanded rate by ~6 % (the arm test
+  // fails), so 20.
+  double time_step = 1e-3;  // s
+  int solver_iterations = 20;
+  bool enable_sleeping = true;  // resting packages sleep until touched
+  // Linear and angular damping of the quadrotor body (Bullet damping fractions per second; 0: no
+  // drag, so that free fall and hover are exact; hw/sim may add drag).
+  double body_linear_damping = 0.0;
+  double body_angular_damping = 0.0;
+  // A contact impulse on the body or arm above this, or any contact while moving faster than
+  // crash_speed, is a crash (the gripper touching a package never is).
+  double crash_impulse = 0.5;   // N s in one step (resting weight: 0.024 N s)
+  double crash_speed = 1.0;     // m/s
+  bool include_octomap = true;  // add the world's OctoMap cells as static boxes
+};
+
+struct BodyState {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();      // world frame
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();   // world frame, m/s
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // world frame, rad/s
+};
+
+struct ArmState {
+  double shoulder = 0.0, elbow = 0.0;            // rad
+  double shoulder_rate = 0.0, elbow_rate = 0.0;  // rad/s
+};
+
+struct GripperState {
+  bool engaged = false;                 // magnets set to attract (commanded)
+  std::optional<int> attached_package;  // package index held by the constraint
+  bool switch_pressed = false;          // contact switch: a plate is attached
+};
+
+enum class BodyKind { kNone, kStatic, kQuadrotor, kUpperArm, kForearm, kPackage };
+
+struct RayHit {
+  bool hit = false;
+  BodyKind kind = BodyKind::kNone;
+  int index = -1;         // package index, or static object index (into StaticObjects())
+  double fraction = 1.0;  // along from -> to
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+struct Contact {
+  BodyKind kind_a = BodyKind::kNone, kind_b = BodyKind::kNone;
+  int index_a = -1, index_b = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // world frame, on body a
+  double impulse = 0.0;                             // N s, last step
+  double distance = 0.0;                            // m, negative when penetrating
+};
+
+struct CrashInfo {
+  bool crashed = false;
+  double time = 0.0;  // s, first crash
+  BodyKind robot_body = BodyKind::kNone;
+  BodyKind other = BodyKind::kNone;
+  int other_index = -1;
+  double impulse = 0.0;  // N s
+  double speed = 0.0;    // m/s of the robot body at the time
+};
+
+class Simulation {
+ public:
+  // The robot starts at world.start_pose with the arm at (shoulder, elbow) and zero velocity.
+  explicit Simulation(const WorldDescription& world, const SimulationConfig& config = {},
+                      double initial_shoulder = 0.0, double initial_elbow = 0.0);
+  Simulation(const WorldDescription& world, std::shared_ptr<const octomap::OcTree> octree,
+             const SimulationConfig& config = {}, double initial_shoulder = 0.0,
+             double initial_elbow = 0.0);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // Advances one fixed step (config.time_step) / `count` steps / until `seconds` more have passed
+  // (rounded to whole steps).
+  void Step();
+  void StepMany(int count);
+  void Advance(double seconds);
+  double time() const;  // s since construction
+  std::int64_t step_count() const;
+  double time_step() const;
+
+  // Quadrotor: rotor thrust (N, along body +z) and torque (N m, body frame), held.
+  void SetRotorWrench(double thrust, const Eigen::Vector3d& torque_body);
+  // An extra world-frame force on the body centre (wind gusts), held; zero to clear.
+  void SetExternalForce(const Eigen::Vector3d& force_world);
+  BodyState QuadrotorState() const;
+  // World-frame acceleration of the body over the last step (m/s^2); an IMU reads
+  // R^T (a + g e3) from it.
+  Eigen::Vector3d QuadrotorAcceleration() const;
+  double RobotMass() const;  // body + arm + gripper (+ carried package), kg
+  // Teleports the robot (body pose and velocity, arm kept relative to the body); wakes it.
+  void SetQuadrotorState(const BodyState& state);
+
+  // Arm servos: each joint tracks its target at most at joint_speed_limit (position mode), or
+  // runs at a commanded rate (velocity mode, clamped); the last call selects the mode.
+  void SetJointTargets(double shoulder, double elbow);               // rad
+  void SetJointVelocities(double shoulder_rate, double elbow_rate);  // rad/s
+  ArmState JointState() const;
+  RobotConfiguration Configuration() const;  // body pose + joint angles, for CollisionWorld
+
+  // Magnetic gripper. While engaged, the gripper attaches to a package whose mating plate is
+  // within the tolerances of RobotDescription (checked every step). Disengaging releases.
+  void SetGripperEngaged(bool engaged);
+  GripperState Gripper() const;
+  // Pose of the attached package in the gripper frame (forearm end), for CollisionWorld.
+  std::optional<Eigen::Isometry3d> AttachedPackageInGripper() const;
+  // Whether a package's plate is within attach tolerance of the end effector right now.
+  bool WithinAttachTolerance(int package_index) const;
+  Eigen::Isometry3d EndEffectorPose() const;  // world frame, z = gripper face normal
+
+  // Packages.
+  int package_count() const;
+  BodyState PackageState(int index) const;
+  bool PackageSleeping(int index) const;
+  void SetPackagePose(int index, const Eigen::Isometry3d& pose);  // teleport (faults); wakes it
+  // World pose of a marker (package markers follow their package), nullopt if unknown.
+  std::optional<Eigen::Isometry3d> MarkerPose(int marker_id) const;
+  // The slot whose footprint the package's centre lies over, resting within 5 cm of its surface.
+  std::optional<int> PackageSlot(int index) const;
+
+  // Ray casts (camera visibility): first body hit between from and to.
+  RayHit RayCast(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
+  // True when nothing blocks the segment from -> target, except a hit within `tolerance` of the
+  // target itself (the marker lies on its package's surface).
+  bool LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
+                   double tolerance = 0.01) const;
+
+  // Contacts of the last step (pairs with at least one dynamic body), and the first crash.
+  std::vector<Contact> Contacts() const;
+  CrashInfo Crash() const;
+
+  // FNV-1a over time, every body's pose and velocity, joint motor targets and gripper state.
+  std::uint64_t StateHash() const;
+
+  const WorldDescription& world() const;
+  const std::vector<StaticObject>& StaticObjects() const;  // world.AllStaticObjects()
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sortie::world

@@ -12,8 +12,8 @@ namespace sortie::app {
 
 namespace {
 
-constexpr double kPlaceClearance = 0.02;  // m between the package bottom and the slot surface
-constexpr double kPokeOvershoot = 0.015;  // m the poke's deepest point lies beyond the plate
+constexpr double kPlaceClearance = 0.06;  // m between the package bottom and the slot surface
+constexpr double kPokeOvershoot = 0.03;   // m the poke's deepest point lies beyond the plate
 
 std::string Format(double value) {
   std::ostringstream out;
@@ -240,12 +240,14 @@ Eigen::Isometry3d BehaviourLibrary::BodyGoalFacing(const Eigen::Vector3d& effect
 }
 
 bool BehaviourLibrary::ServoEffectorTo(int marker, const Eigen::Isometry3d& marker_pose,
-                                       const Eigen::Vector3d& target_in_marker, const char* what) {
+                                       const Eigen::Vector3d& target_in_marker, const char* what,
+                                       bool slow) {
   const Eigen::Vector3d effector_target = marker_pose * target_in_marker;
-  const Eigen::Isometry3d body_goal =
-      BodyGoalFacing(effector_target, marker_pose.linear().col(2));
+  const Eigen::Isometry3d body_goal = BodyGoalFacing(effector_target, marker_pose.linear().col(2));
   const Eigen::Isometry3d goal_in_marker = marker_pose.inverse() * body_goal;
-  const bool started = robot_.ServoToMarker(marker, goal_in_marker, marker_pose, clock_.Now());
+  const bool started =
+      robot_.ServoToMarker(marker, goal_in_marker, marker_pose, clock_.Now(), slow);
+  target_acquired_ = robot_.MarkerInWorld(marker).has_value();
   Note(what, "marker " + std::to_string(marker) + " effector " + Format(effector_target) +
                  " body " + Format(body_goal.translation()) +
                  (started ? "" : " (refused: no pose estimate or no computer control)"));
@@ -311,8 +313,8 @@ void BehaviourLibrary::GoTo(const dsl::BehaviourCall& call, dsl::EventArguments)
 }
 
 void BehaviourLibrary::GoToRelative(const dsl::BehaviourCall& call, dsl::EventArguments) {
-  const Eigen::Vector3d goal =
-      robot_.vehicle().position + Eigen::Vector3d(Number(call, 0), Number(call, 1), Number(call, 2));
+  const Eigen::Vector3d goal = robot_.vehicle().position +
+                               Eigen::Vector3d(Number(call, 0), Number(call, 1), Number(call, 2));
   const double yaw = robot_.vehicle().yaw() + Number(call, 3);
   const bool started = robot_.FlyTo(goal, yaw, clock_.Now());
   Note("go_to_relative", Format(goal) + (started ? "" : " (refused)"));
@@ -361,8 +363,7 @@ void BehaviourLibrary::ArmFold(const dsl::BehaviourCall&, dsl::EventArguments) {
 }
 
 void BehaviourLibrary::ArmFoldRight(const dsl::BehaviourCall&, dsl::EventArguments) {
-  Note("arm_fold_right",
-       std::string(hw::ToString(robot_.FoldArm(hw::ArmFoldPose::kFoldedRight))));
+  Note("arm_fold_right", std::string(hw::ToString(robot_.FoldArm(hw::ArmFoldPose::kFoldedRight))));
 }
 
 void BehaviourLibrary::ArmExtend(const dsl::BehaviourCall& call, dsl::EventArguments) {
@@ -379,8 +380,8 @@ void BehaviourLibrary::GripperRelease(const dsl::BehaviourCall&, dsl::EventArgum
   if (held_marker_) {
     if (open_pick_ >= 0) picks_[open_pick_].place_time = clock_.Now() - cycle_start_;
     placed_markers_.insert(*held_marker_);
-    Note("gripper_release", "package " + std::to_string(*held_marker_) + " released: " +
-                                std::string(hw::ToString(result)));
+    Note("gripper_release", "package " + std::to_string(*held_marker_) +
+                                " released: " + std::string(hw::ToString(result)));
   } else {
     Note("gripper_release", std::string(hw::ToString(result)));
   }
@@ -451,8 +452,8 @@ void BehaviourLibrary::PokeGrasp(const dsl::BehaviourCall& call, dsl::EventArgum
   const Eigen::Isometry3d body = BodyGoalFacing(standoff_effector, normal_out);
   const double yaw = std::atan2(body.linear()(1, 0), body.linear()(0, 0));
   controllers::PolynomialReferenceConfig approach_config;
-  approach_config.max_speed = 0.3;
-  approach_config.min_duration = 1.5;
+  approach_config.max_speed = 0.2;
+  approach_config.min_duration = 2.0;
   auto approach = controllers::PolynomialReference::RestToRest(
       robot_.vehicle().position, robot_.vehicle().yaw(), body.translation(), yaw, approach_config);
   controllers::PokeReferenceConfig poke_config;
@@ -481,8 +482,8 @@ void BehaviourLibrary::VisualServoPrePlace(const dsl::BehaviourCall& call, dsl::
   const Eigen::Vector3d release_world =
       slot->pose.translation() +
       Eigen::Vector3d(0, 0, package->HalfExtents().z() + kPlaceClearance) +
-      YawPose(Eigen::Vector3d::Zero(), std::atan2(-marker_pose.linear()(1, 2),
-                                                 -marker_pose.linear()(0, 2)))
+      YawPose(Eigen::Vector3d::Zero(),
+              std::atan2(-marker_pose.linear()(1, 2), -marker_pose.linear()(0, 2)))
               .linear() *
           held_plate_offset_;
   const Eigen::Vector3d release_in_marker = slot->marker->pose.inverse() * release_world;
@@ -507,13 +508,14 @@ void BehaviourLibrary::VisualServoPlace(const dsl::BehaviourCall& call, dsl::Eve
   const Eigen::Vector3d release_world =
       slot->pose.translation() +
       Eigen::Vector3d(0, 0, package->HalfExtents().z() + kPlaceClearance) +
-      YawPose(Eigen::Vector3d::Zero(), std::atan2(-marker_pose.linear()(1, 2),
-                                                 -marker_pose.linear()(0, 2)))
+      YawPose(Eigen::Vector3d::Zero(),
+              std::atan2(-marker_pose.linear()(1, 2), -marker_pose.linear()(0, 2)))
               .linear() *
           held_plate_offset_;
   const Eigen::Vector3d release_in_marker = slot->marker->pose.inverse() * release_world;
   const Eigen::Vector3d offset(Number(call, 0), Number(call, 1), Number(call, 2));
-  ServoEffectorTo(target_marker_, marker_pose, release_in_marker + offset, "visual_servo_place");
+  ServoEffectorTo(target_marker_, marker_pose, release_in_marker + offset, "visual_servo_place",
+                  /*slow=*/true);
 }
 
 void BehaviourLibrary::VisualServoToMarker(const dsl::BehaviourCall& call, dsl::EventArguments) {
@@ -531,7 +533,8 @@ void BehaviourLibrary::VisualServoToMarker(const dsl::BehaviourCall& call, dsl::
                   "visual_servo_to_marker");
 }
 
-// --- Guards ---------------------------------------------------------------------------------------
+// --- Guards
+// ---------------------------------------------------------------------------------------
 
 bool BehaviourLibrary::BatteryAbove(const dsl::BehaviourCall& call, dsl::EventArguments) {
   return robot_.battery_fraction() > Number(call, 0);
@@ -628,7 +631,10 @@ bool BehaviourLibrary::Landed(const dsl::BehaviourCall& call, double, Arguments&
 
 bool BehaviourLibrary::TrackingLost(const dsl::BehaviourCall& call, double now, Arguments&) {
   const bool seen = target_marker_ >= 0 && robot_.MarkerInWorld(target_marker_).has_value();
-  const bool lost = HeldFor(call, !seen, Number(call, 0), now);
+  target_acquired_ = target_acquired_ || seen;
+  // A mapped target (a shelf slot) is flown to on the map until its marker comes into view;
+  // only a marker that was tracked and then lost counts.
+  const bool lost = HeldFor(call, target_acquired_ && !seen, Number(call, 0), now);
   if (lost) Note("tracking_lost", "marker " + std::to_string(target_marker_));
   return lost;
 }
@@ -684,7 +690,11 @@ bool BehaviourLibrary::ObjectDetected(const dsl::BehaviourCall& call, double now
 }
 
 bool BehaviourLibrary::NoneLeft(const dsl::BehaviourCall& call, double now, Arguments&) {
-  const bool none = HeldFor(call, !ClosestVisiblePackage().has_value(), Number(call, 0), now);
+  // Counted only at rest (the goal reached, or hovering on the autopilot): on the way back from
+  // the shelf the table is not in view yet.
+  const bool at_rest = robot_.uav_status() != controllers::ControllerStatus::kActive;
+  const bool none =
+      HeldFor(call, at_rest && !ClosestVisiblePackage().has_value(), Number(call, 0), now);
   if (none) Note("none_left", std::to_string(placed_markers_.size()) + " placed");
   return none;
 }

@@ -6,7 +6,7 @@
 // Visual-servoing goals are expressed in the frame of the marker they servo on (z out of the
 // marker's face, towards the robot), as offsets (dx, dy, dz) from a natural target point: the
 // package's mating plate for picks, and for places the release point of the held package over
-// its destination slot (its bottom 2 cm above the slot surface, centred on the slot). Goals are
+// its destination slot (its bottom 6 cm above the slot surface, centred on the slot). Goals are
 // for the end effector; the body pose follows from the arm's commanded pose, facing the marker.
 //
 // "for:" durations count consecutive polls on the mission clock for which the condition held; a
@@ -77,7 +77,8 @@ class BehaviourLibrary final : public dsl::BehaviourHost {
   Eigen::Isometry3d BodyGoalFacing(const Eigen::Vector3d& effector_target,
                                    const Eigen::Vector3d& marker_normal) const;
   bool ServoEffectorTo(int marker, const Eigen::Isometry3d& marker_pose,
-                       const Eigen::Vector3d& target_in_marker, const char* what);
+                       const Eigen::Vector3d& target_in_marker, const char* what,
+                       bool slow = false);
   bool GoalInsideRoom(const Eigen::Vector3d& goal) const;
   bool PathClear(const Eigen::Vector3d& goal) const;
 
@@ -154,14 +155,16 @@ class BehaviourLibrary final : public dsl::BehaviourHost {
   bool airborne_commanded_ = false;
   double ground_height_ = 0.0;  // body height when landed at the start
   Target target_kind_ = Target::kNone;
-  int target_marker_ = -1;            // marker being servoed on / picked
-  std::optional<int> held_marker_;    // package marker held since the grip engaged
-  bool carrying_ = false;             // the switch has reported the package held
+  int target_marker_ = -1;          // marker being servoed on / picked
+  bool target_acquired_ = false;    // its marker has been seen since the servo started
+  std::optional<int> held_marker_;  // package marker held since the grip engaged
+  bool carrying_ = false;           // the switch has reported the package held
   std::set<int> placed_markers_;
   std::vector<PickRecord> picks_;
-  int open_pick_ = -1;                // index into picks_ of the cycle in progress
+  int open_pick_ = -1;  // index into picks_ of the cycle in progress
   double cycle_start_ = 0.0;
-  Eigen::Vector3d held_plate_offset_ = Eigen::Vector3d::Zero();  // package centre -> plate, yaw frame
+  Eigen::Vector3d held_plate_offset_ =
+      Eigen::Vector3d::Zero();  // package centre -> plate, yaw frame
 };
 
 }  // namespace sortie::app

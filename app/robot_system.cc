@@ -58,11 +58,16 @@ void RobotSystem::UpdateEstimate(double now) {
   const hw::AutopilotState state = autopilot_.State();
   battery_fraction_ = state.battery_percent / 100.0;
   const auto pose = motion_capture_.Latest();
-  if (pose) {
+  if (pose && pose->stamp_s > last_mocap_stamp_) {
     last_mocap_stamp_ = pose->stamp_s;
     body_pose_ = pose->pose;
     vehicle_.position = pose->pose.translation();
     vehicle_.velocity = pose->velocity;
+    last_mocap_position_ = vehicle_.position;
+  } else if (pose) {
+    // Dead-reckon across a dropout from the last sample.
+    vehicle_.position = last_mocap_position_ + vehicle_.velocity * MotionCaptureAge(now);
+    body_pose_.translation() = vehicle_.position;
   }
   vehicle_.euler_angles = state.vehicle.euler_angles;
   vehicle_.angular_velocity = state.vehicle.angular_velocity;
@@ -99,8 +104,8 @@ bool RobotSystem::StartController(std::unique_ptr<controllers::ReferenceTrajecto
 
 bool RobotSystem::FlyTo(const Eigen::Vector3d& position, double yaw, double now) {
   auto polynomial = std::make_unique<controllers::PolynomialReference>(
-      controllers::PolynomialReference::RestToRest(vehicle_.position, vehicle_.yaw(), position,
-                                                   yaw, config_.polynomial));
+      controllers::PolynomialReference::RestToRest(vehicle_.position, vehicle_.yaw(), position, yaw,
+                                                   config_.polynomial));
   return StartController(std::move(polynomial), UavMode::kTrajectory, now);
 }
 
@@ -109,12 +114,14 @@ bool RobotSystem::Track(std::unique_ptr<controllers::ReferenceTrajectory> refere
 }
 
 bool RobotSystem::ServoToMarker(int marker_id, const Eigen::Isometry3d& goal_in_marker,
-                                const Eigen::Isometry3d& prior_marker_in_world, double now) {
+                                const Eigen::Isometry3d& prior_marker_in_world, double now,
+                                bool slow) {
   controllers::VisualServoingConfig servo_config;
   servo_config.goal_in_marker.position = goal_in_marker.translation();
   servo_config.goal_in_marker.orientation = Eigen::Quaterniond(goal_in_marker.linear());
   servo_config.marker_filter_gain = config_.marker_filter_gain;
-  servo_config.polynomial = config_.polynomial;
+  servo_config.replan_distance = config_.servo_replan_distance;
+  servo_config.polynomial = slow ? config_.approach_polynomial : config_.polynomial;
   auto servo = std::make_unique<controllers::VisualServoing>(servo_config);
   controllers::ReferencePoint start = AtRest(vehicle_);
   servo->Start(start);
@@ -162,10 +169,20 @@ void RobotSystem::RunUavController(double now, double dt) {
   const bool finished = active_.trajectory->Finished(t);
   acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
   acceleration_controller_.set_attitude_bias(bias_estimator_.bias());
+  // Integral action (see RobotSystemConfig::integral_gain), frozen while the command saturates.
+  const Eigen::Vector3d position_error = reference_point_.position - vehicle_.position;
+  if (vehicle_valid_ && !last_saturated_ && position_error.allFinite()) {
+    integral_acceleration_ += config_.integral_gain.cwiseProduct(position_error) * dt;
+    integral_acceleration_ = integral_acceleration_.cwiseMax(-config_.max_integral_acceleration)
+                                 .cwiseMin(config_.max_integral_acceleration);
+  }
+  controllers::ReferencePoint commanded = reference_point_;
+  commanded.acceleration += integral_acceleration_;
   const controllers::AccelerationControllerOutput output =
-      acceleration_controller_.Compute(vehicle_, reference_point_);
+      acceleration_controller_.Compute(vehicle_, commanded);
+  last_saturated_ = output.saturation.any();
   monitor_.Update(dt, vehicle_, reference_point_, finished, output.saturation.any(),
-                  output.input_valid && vehicle_valid_);
+                  output.input_valid);
   if (autopilot_.CommandRpyt(output.command) == hw::CommandResult::kAccepted) {
     last_thrust_command_ = output.command.thrust;
   }
@@ -173,8 +190,8 @@ void RobotSystem::RunUavController(double now, double dt) {
 }
 
 void RobotSystem::Update(double now) {
-  const double dt = updated_once_ ? std::max(now - last_update_, 1e-6)
-                                  : 1.0 / config_.control_rate_hz;
+  const double dt =
+      updated_once_ ? std::max(now - last_update_, 1e-6) : 1.0 / config_.control_rate_hz;
   last_update_ = now;
   updated_once_ = true;
   UpdateEstimate(now);

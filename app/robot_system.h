@@ -42,16 +42,26 @@ struct RobotSystemConfig {
   controllers::ThrustGainEstimatorConfig thrust_gain;
   controllers::EulerBiasEstimatorConfig euler_bias;
   controllers::PolynomialReferenceConfig polynomial{0.6, 0.6, 1.5};
-  double marker_filter_gain = 0.3;  // λ of the visual-servoing marker filter
-  double mocap_timeout = 0.1;       // s without a pose sample before the estimate is stale
-  double marker_timeout = 0.3;      // s a marker sighting stays usable for servoing
+  controllers::PolynomialReferenceConfig approach_polynomial{0.12, 0.3, 3.0};
+  // Integral action on the position error, added to the feed-forward acceleration of (6.1):
+  // a carried package on the extended arm shifts the centre of mass, and the autopilot's attitude
+  // loop then holds a small steady tilt error that (6.1)'s PD terms leave as a position offset.
+  // Not in the thesis; zero gains give (6.1) exactly. 1/s^3, and a bound in m/s^2.
+  Eigen::Vector3d integral_gain{1.5, 1.5, 1.0};
+  double max_integral_acceleration = 1.5;
+  double marker_filter_gain = 0.1;      // λ of the visual-servoing marker filter, per sighting
+  double servo_replan_distance = 0.04;  // m the filtered goal moves before the servo re-plans
+  // s without a pose sample before the estimate is stale: short dropouts are bridged by the
+  // last pose moved on by its velocity; longer ones are the mission's mocap_lost.
+  double mocap_timeout = 0.5;
+  double marker_timeout = 0.3;  // s a marker sighting stays usable for servoing
 };
 
 // What the UAV group is doing.
 enum class UavMode {
-  kAutopilot,     // the autopilot's own modes (landed, take-off, hover, landing)
-  kTrajectory,    // acceleration controller on a fixed reference (polynomial, poke)
-  kVisualServo,   // acceleration controller on a reference re-planned from a marker
+  kAutopilot,    // the autopilot's own modes (landed, take-off, hover, landing)
+  kTrajectory,   // acceleration controller on a fixed reference (polynomial, poke)
+  kVisualServo,  // acceleration controller on a reference re-planned from a marker
 };
 
 // A reference tracked by the UAV group, with when it started.
@@ -90,8 +100,10 @@ class RobotSystem {
   bool Track(std::unique_ptr<controllers::ReferenceTrajectory> reference, double now);
   // Visual servoing to `goal_in_marker` relative to `marker_id`, starting from `prior` (the map's
   // or the last seen marker pose) and following live sightings as they arrive.
+  // `slow` plans with the gentle approach_polynomial (small tilt: an extended arm dips by
+  // reach * sin(pitch) while the vehicle accelerates).
   bool ServoToMarker(int marker_id, const Eigen::Isometry3d& goal_in_marker,
-                     const Eigen::Isometry3d& prior_marker_in_world, double now);
+                     const Eigen::Isometry3d& prior_marker_in_world, double now, bool slow = false);
   // Stops the active controller and lets the autopilot hold position (hover).
   void AbortUav();
   UavMode uav_mode() const { return uav_mode_; }
@@ -153,6 +165,7 @@ class RobotSystem {
   controllers::QuadrotorState vehicle_;
   bool vehicle_valid_ = false;
   double last_mocap_stamp_ = -1e300;
+  Eigen::Vector3d last_mocap_position_ = Eigen::Vector3d::Zero();
   double battery_fraction_ = 1.0;
   hw::TrackerOutput tracker_output_;
   Eigen::Isometry3d body_pose_ = Eigen::Isometry3d::Identity();
@@ -163,6 +176,8 @@ class RobotSystem {
   controllers::VisualServoing* servo_ = nullptr;  // active_.trajectory when servoing
   int servo_marker_ = -1;
   controllers::ReferencePoint reference_point_;
+  Eigen::Vector3d integral_acceleration_ = Eigen::Vector3d::Zero();
+  bool last_saturated_ = false;
   double last_thrust_command_ = 0.0;
   double last_update_ = 0.0;
   bool updated_once_ = false;

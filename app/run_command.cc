@@ -65,21 +65,20 @@ double WallSeconds() {
 
 int RunCommand(const CommandContext& context) {
   po::options_description options("options");
-  options.add_options()
-      ("mission", po::value<std::string>(), "mission file (default: the shipped pick_place)")
-      ("world", po::value<std::string>(), "world file (default: the mission's `world`)")
-      ("faults", po::value<std::string>(),
-       "fault scenario file (default: none for one trial; the thesis mix for the default "
-       "campaign)")
-      ("no-faults", "run the default campaign without fault injection")
-      ("seed", po::value<std::uint64_t>()->default_value(1), "seed of the first trial")
-      ("trials", po::value<int>(), "run a campaign of N seeded trials")
-      ("jobs,j", po::value<int>()->default_value(1), "worker threads for a campaign")
-      ("db", po::value<std::string>()->default_value("sortie.db"), "trial database file")
-      ("resume", po::value<std::int64_t>()->implicit_value(0),
-       "complete an interrupted campaign (ID, default: the latest) without repeating trials")
-      ("max-time", po::value<double>()->default_value(900.0), "simulated seconds per trial")
-      ("trace", "print the trial's trace (single trial)");
+  options.add_options()("mission", po::value<std::string>(),
+                        "mission file (default: the shipped pick_place)")(
+      "world", po::value<std::string>(), "world file (default: the mission's `world`)")(
+      "faults", po::value<std::string>(),
+      "fault scenario file (default: none for one trial; the thesis mix for the default "
+      "campaign)")("no-faults", "run the default campaign without fault injection")(
+      "seed", po::value<std::uint64_t>()->default_value(1), "seed of the first trial")(
+      "trials", po::value<int>(), "run a campaign of N seeded trials")(
+      "jobs,j", po::value<int>()->default_value(1), "worker threads for a campaign")(
+      "db", po::value<std::string>()->default_value("sortie.db"), "trial database file")(
+      "resume", po::value<std::int64_t>()->implicit_value(0),
+      "complete an interrupted campaign (ID, default: the latest) without repeating trials")(
+      "max-time", po::value<double>()->default_value(900.0), "simulated seconds per trial")(
+      "trace", "print the trial's trace (single trial)");
   AddEngineOptions(options);
   po::positional_options_description positional;
   positional.add("mission", 1);
@@ -116,9 +115,8 @@ int RunCommand(const CommandContext& context) {
   } else if (default_campaign && values.count("no-faults") == 0) {
     faults_path = ShippedPath("missions/faults/thesis_mix.toml");
   }
-  const std::string mission_path = default_campaign
-                                       ? ShippedPath("missions/pick_place.mission")
-                                       : values["mission"].as<std::string>();
+  const std::string mission_path = default_campaign ? ShippedPath("missions/pick_place.mission")
+                                                    : values["mission"].as<std::string>();
   LoadedRun loaded;
   if (!LoadRun(mission_path, values.count("world") ? values["world"].as<std::string>() : "",
                faults_path, context.err, &loaded)) {

@@ -180,7 +180,7 @@ std::string HistogramFigureSvg(const std::string& title,
     }
     const double count_step = std::max(1.0, NiceStep(max_count, 5));
     const double count_top = std::ceil(max_count / count_step) * count_step;
-    DrawValueAxis(svg, left, right, y_bottom, y_top, count_top, count_step, "trials");
+    DrawValueAxis(svg, left, right, y_bottom, y_top, count_top, count_step, "packages");
 
     const double bin_pixels = (right - left) / bins;
     const double bar_pixels = bin_pixels * 0.9 / static_cast<double>(histograms.size());

@@ -2,12 +2,12 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <sstream>
 #include <system_error>
 #include <utility>
@@ -24,7 +24,7 @@ using Kind = TrialDatabaseError::Kind;
 
 // ---------------------------------------------------------------------------------------------
 // The schema, version 1. docs/database.md documents it for users: change both together, and bump
-// kTrialDatabaseSchemaVersion with a migration in Migrate() for any change to an existing table.
+// kTrialDatabaseSchemaVersion with a migration in Identify() for any change to an existing table.
 constexpr const char* kSchemaSql = R"sql(
 CREATE TABLE meta (
   key   TEXT PRIMARY KEY,
@@ -210,7 +210,8 @@ std::string Explain(Kind kind) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A prepared statement. Text bound with Bind(std::string_view) must outlive the next Step().
+// A prepared statement. Text bound with Bind(std::string_view) is not copied (SQLITE_STATIC): it
+// must stay alive until the statement has been stepped.
 class Statement {
  public:
   Statement(sqlite3* db, const std::string& path, std::string_view sql) : db_(db), path_(&path) {
@@ -318,13 +319,12 @@ struct TrialDatabase::Impl {
   Options options;
   sqlite3* db = nullptr;
   // Write statements, prepared once (kReadWrite only).
-  std::unique_ptr<Statement> begin, commit, rollback;
+  std::unique_ptr<Statement> begin, commit;
   std::unique_ptr<Statement> insert_trial, insert_transition, insert_pick, insert_tracking;
 
   ~Impl() {
     begin.reset();
     commit.reset();
-    rollback.reset();
     insert_trial.reset();
     insert_transition.reset();
     insert_pick.reset();
@@ -372,10 +372,10 @@ struct TrialDatabase::Impl {
       try {
         Identify();
       } catch (const TrialDatabaseError& e) {
-        if (e.kind() != Kind::kCannotOpen) throw;
-        // A WAL database in a directory we cannot write: sqlite cannot create the shared-memory
-        // file. Nobody can be writing a file we may not even create a sibling of through this
-        // account, so read it as immutable.
+        if (e.kind() != Kind::kCannotOpen && e.kind() != Kind::kReadOnly) throw;
+        // A WAL database in a directory this account cannot write: sqlite cannot create the
+        // shared-memory file beside it (SQLITE_CANTOPEN or SQLITE_READONLY_CANTINIT). Nobody writes it through this account, so read the file
+        // as immutable.
         sqlite3_close_v2(db);
         db = nullptr;
         OpenConnection(PercentEncodedFileUri(path) + "?mode=ro&immutable=1",
@@ -438,8 +438,8 @@ struct TrialDatabase::Impl {
                                path_text + ": damaged sortie trial database (schema version " +
                                    std::to_string(version) + ", meta table missing or wrong)");
     }
-    // Version 1 is the first schema: there is nothing older to migrate yet. A future version 2
-    // adds `if (version < 2) Migrate1To2();` here, in one write transaction.
+    // Version 1 is the first schema: there is nothing older to migrate yet. Version 2 adds
+    // `if (version < 2) Migrate1To2();` here (kReadWrite only, in one write transaction).
     return false;
   }
 
@@ -473,29 +473,28 @@ struct TrialDatabase::Impl {
   void PrepareWrites() {
     begin = std::make_unique<Statement>(db, path_text, "BEGIN IMMEDIATE");
     commit = std::make_unique<Statement>(db, path_text, "COMMIT");
-    rollback = std::make_unique<Statement>(db, path_text, "ROLLBACK");
     insert_trial = std::make_unique<Statement>(
         db, path_text,
         "INSERT INTO trials (campaign_id, trial_index, seed, outcome, failure_mode, "
-        "failure_detail, packages_placed, packages_total, sim_time, wall_time) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+        "failure_detail, packages_placed, packages_total, sim_time, wall_time) VALUES (?1, ?2, ?3, "
+        "?4, ?5, ?6, ?7, ?8, ?9, ?10)");
     insert_transition = std::make_unique<Statement>(
         db, path_text,
-        "INSERT INTO transitions (campaign_id, trial_index, sequence, sim_time, kind, "
-        "from_state, event, to_state, fired, row_index, reason, guards, arguments, detail) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+        "INSERT INTO transitions (campaign_id, trial_index, sequence, sim_time, kind, from_state, "
+        "event, to_state, fired, row_index, reason, guards, arguments, detail) VALUES (?1, ?2, ?3, "
+        "?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
     insert_pick = std::make_unique<Statement>(
         db, path_text,
-        "INSERT INTO picks (campaign_id, trial_index, pick_index, object_marker, "
-        "destination_slot, attempts, pick_time, place_time, success) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+        "INSERT INTO picks (campaign_id, trial_index, pick_index, object_marker, destination_slot, "
+        "attempts, pick_time, place_time, success) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
     insert_tracking = std::make_unique<Statement>(
         db, path_text,
         "INSERT INTO tracking (campaign_id, trial_index, mae_x, mae_y, mae_z, mae_yaw, mae_vx, "
-        "mae_vy, mae_vz, rms_position, samples) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+        "mae_vy, mae_vz, rms_position, samples) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
+        "?11)");
   }
 
+  // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.
   void RequireCampaign(std::int64_t campaign_id) {
     Statement statement(db, path_text, "SELECT 1 FROM campaigns WHERE id = ?");
     statement.Bind(1, campaign_id);
@@ -505,6 +504,12 @@ struct TrialDatabase::Impl {
       const std::string known = ids.Step() ? ids.Text(0) : "";
       message += known.empty() ? " (the database has no campaigns)" : " (campaigns: " + known + ")";
       throw TrialDatabaseError(Kind::kNoSuchCampaign, message);
+    }
+  }
+
+  void RequireWritable() const {
+    if (options.mode == Mode::kReadOnly) {
+      throw TrialDatabaseError(Kind::kReadOnly, path_text + ": opened read-only");
     }
   }
 };
@@ -548,27 +553,23 @@ CampaignRecord ReadCampaignRow(const Statement& s) {
 
 constexpr const char* kSelectCampaign =
     "SELECT id, created, mission_name, mission_path, mission_hash, world, fault_scenario_path, "
-    "fault_scenario, fault_scenario_hash, seed_first, seed_last, trial_count, engine, "
-    "controller, sortie_version, notes FROM campaigns";
+    "fault_scenario, fault_scenario_hash, seed_first, seed_last, trial_count, engine, controller, "
+    "sortie_version, notes FROM campaigns";
 
 }  // namespace
 
 std::int64_t TrialDatabase::CreateCampaign(const CampaignSpec& spec) {
-  if (impl_->options.mode == Mode::kReadOnly) {
-    throw TrialDatabaseError(Kind::kReadOnly, impl_->path_text + ": opened read-only");
-  }
-  Statement insert(
-      impl_->db, impl_->path_text,
-      "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
-      "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, seed_last, "
-      "trial_count, engine, controller, sortie_version, notes) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+  impl_->RequireWritable();
+  Statement insert(impl_->db, impl_->path_text,
+                   "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
+                   "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, "
+                   "seed_last, trial_count, engine, controller, sortie_version, notes) VALUES (?1, "
+                   "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
   const std::string mission_hash = Sha256Hex(spec.mission_text);
   const std::string fault_hash =
       spec.fault_scenario_text.empty() ? "" : Sha256Hex(spec.fault_scenario_text);
   const std::string version = spec.sortie_version.empty() ? SORTIE_VERSION : spec.sortie_version;
-  const std::uint64_t seed_last =
-      TrialSeed(spec.seed, spec.trial_count > 0 ? spec.trial_count - 1 : 0);
+  const std::uint64_t seed_last = TrialSeed(spec.seed, std::max(spec.trial_count - 1, 0));
   insert.Bind(1, std::string_view(spec.mission_name))
       .Bind(2, std::string_view(spec.mission_path))
       .Bind(3, std::string_view(mission_hash))
@@ -610,25 +611,22 @@ std::optional<std::int64_t> TrialDatabase::LatestCampaign() const {
 void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::uint64_t seed,
                                const TrialResult& result) {
   Impl& impl = *impl_;
-  if (impl.options.mode == Mode::kReadOnly) {
-    throw TrialDatabaseError(Kind::kReadOnly, impl.path_text + ": opened read-only");
-  }
+  impl.RequireWritable();
   impl.begin->Run();
   try {
     const bool success = result.outcome == TrialOutcome::kSuccess;
+    // A failure must name its mode: "" would make it invisible in Table 6.4.
+    const std::string_view failure_mode = success ? std::string_view()
+                                          : result.failure_mode.empty()
+                                              ? std::string_view("unknown")
+                                              : std::string_view(result.failure_mode);
     Statement& trial = *impl.insert_trial;
     trial.Bind(1, campaign_id)
         .Bind(2, static_cast<std::int64_t>(trial_index))
         .Bind(3, static_cast<std::int64_t>(seed))
-        .Bind(4, std::string_view(success ? "success" : "failure"));
-    if (success) {
-      trial.BindNull(5);
-    } else {
-      // A failure must name its mode: "" would make it invisible in Table 6.4.
-      trial.Bind(5,
-                 std::string_view(result.failure_mode.empty() ? "unknown" : result.failure_mode));
-    }
-    trial.BindTextOrNull(6, result.failure_detail)
+        .Bind(4, std::string_view(success ? "success" : "failure"))
+        .BindTextOrNull(5, failure_mode)
+        .BindTextOrNull(6, result.failure_detail)
         .Bind(7, static_cast<std::int64_t>(result.packages_placed))
         .Bind(8, static_cast<std::int64_t>(result.packages_total))
         .Bind(9, result.sim_time)
@@ -637,6 +635,7 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
       trial.Run();
     } catch (const TrialDatabaseError&) {
       const int code = trial.last_error();
+      trial.Reset();
       if (code == SQLITE_CONSTRAINT_PRIMARYKEY) {
         throw TrialDatabaseError(Kind::kDuplicateTrial,
                                  impl.path_text + ": campaign " + std::to_string(campaign_id) +
@@ -710,7 +709,11 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
     }
     impl.commit->Run();
   } catch (...) {
-    // Nothing of a failed trial stays; ROLLBACK errors (no transaction left) are irrelevant.
+    // Nothing of a failed trial stays. Bindings may point into `result`: clear them.
+    for (Statement* s : {impl.insert_trial.get(), impl.insert_transition.get(),
+                         impl.insert_pick.get(), impl.insert_tracking.get()}) {
+      s->Reset();
+    }
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
@@ -732,14 +735,14 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
   // One read transaction, so that the rows are of one snapshot even while a writer writes.
   impl.Exec("BEGIN", "reading a trial");
   try {
-    Statement trial(impl.db, impl.path_text,
-                    "SELECT seed, outcome, failure_mode, failure_detail, packages_placed, "
-                    "packages_total, sim_time, wall_time FROM trials "
-                    "WHERE campaign_id = ?1 AND trial_index = ?2");
+    Statement trial(
+        impl.db, impl.path_text,
+        "SELECT seed, outcome, failure_mode, failure_detail, packages_placed, packages_total, "
+        "sim_time, wall_time FROM trials WHERE campaign_id = ?1 AND trial_index = ?2");
     trial.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
     if (!trial.Step()) {
-      impl.Exec("COMMIT", "reading a trial");
       impl.RequireCampaign(campaign_id);
+      impl.Exec("COMMIT", "reading a trial");
       return std::nullopt;
     }
     StoredTrial stored;
@@ -757,8 +760,8 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
 
     Statement transitions(impl.db, impl.path_text,
                           "SELECT sequence, sim_time, kind, from_state, event, to_state, "
-                          "row_index, reason, guards, arguments, detail FROM transitions "
-                          "WHERE campaign_id = ?1 AND trial_index = ?2 ORDER BY sequence");
+                          "row_index, reason, guards, arguments, detail FROM transitions WHERE "
+                          "campaign_id = ?1 AND trial_index = ?2 ORDER BY sequence");
     transitions.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
     while (transitions.Step()) {
       dsl::TraceRecord record;
@@ -781,26 +784,20 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
       r.trace.push_back(std::move(record));
     }
 
-    Statement picks(impl.db, impl.path_text,
-                    "SELECT object_marker, destination_slot, attempts, pick_time, place_time, "
-                    "success FROM picks WHERE campaign_id = ?1 AND trial_index = ?2 "
-                    "ORDER BY pick_index");
+    Statement picks(
+        impl.db, impl.path_text,
+        "SELECT object_marker, destination_slot, attempts, pick_time, place_time, success FROM "
+        "picks WHERE campaign_id = ?1 AND trial_index = ?2 ORDER BY pick_index");
     picks.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
     while (picks.Step()) {
-      PickRecord p;
-      p.object_marker = static_cast<int>(picks.Int(0));
-      p.destination_slot = picks.Text(1);
-      p.attempts = static_cast<int>(picks.Int(2));
-      p.pick_time = picks.OptionalReal(3);
-      p.place_time = picks.OptionalReal(4);
-      p.success = picks.Int(5) != 0;
-      r.picks.push_back(std::move(p));
+      r.picks.push_back(PickRecord{static_cast<int>(picks.Int(0)), picks.Text(1),
+                                   static_cast<int>(picks.Int(2)), picks.OptionalReal(3),
+                                   picks.OptionalReal(4), picks.Int(5) != 0});
     }
 
     Statement tracking(impl.db, impl.path_text,
-                       "SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, "
-                       "rms_position, samples FROM tracking "
-                       "WHERE campaign_id = ?1 AND trial_index = ?2");
+                       "SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, rms_position, "
+                       "samples FROM tracking WHERE campaign_id = ?1 AND trial_index = ?2");
     tracking.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
     if (tracking.Step()) {
       r.tracking = TrackingMetrics{tracking.Real(0), tracking.Real(1), tracking.Real(2),
@@ -829,8 +826,8 @@ CampaignCounts TrialDatabase::Counts(std::int64_t campaign_id) const {
 std::vector<FailureModeCount> TrialDatabase::FailureModes(std::int64_t campaign_id) const {
   impl_->RequireCampaign(campaign_id);
   Statement select(impl_->db, impl_->path_text,
-                   "SELECT failure_mode, failures FROM failure_modes WHERE campaign_id = ? "
-                   "ORDER BY failures DESC, failure_mode");
+                   "SELECT failure_mode, failures FROM failure_modes WHERE campaign_id = ? ORDER "
+                   "BY failures DESC, failure_mode");
   select.Bind(1, campaign_id);
   std::vector<FailureModeCount> modes;
   while (select.Step()) modes.push_back({select.Text(0), static_cast<int>(select.Int(1))});

@@ -16,12 +16,12 @@ namespace {
 
 using hw::sim::FaultKind;
 
-#define SORTIE_TRIAL_CHECK(condition, message)                                   \
-  do {                                                                           \
-    if (!(condition)) {                                                          \
+#define SORTIE_TRIAL_CHECK(condition, message)                                        \
+  do {                                                                                \
+    if (!(condition)) {                                                               \
       std::fprintf(stderr, "sortie: internal check failed: %s\n", (message).c_str()); \
-      std::abort();                                                              \
-    }                                                                            \
+      std::abort();                                                                   \
+    }                                                                                 \
   } while (false)
 
 // A state the robot may wait in for an operator without harm.
@@ -34,19 +34,28 @@ bool SafeWaitingState(const dsl::MissionModel& model, int state) {
 
 std::string FailureModeOfFault(FaultKind kind) {
   switch (kind) {
-    case FaultKind::kObjectMisplacedOnShelf: return std::string(failure_mode::kObjectMisplaced);
-    case FaultKind::kGripperFailsToHold: return std::string(failure_mode::kGripperFailedToHold);
-    case FaultKind::kMocapLostWhileGripping: return std::string(failure_mode::kMotionCaptureLost);
-    case FaultKind::kControllerFailure: return std::string(failure_mode::kControllerFailed);
+    case FaultKind::kObjectMisplacedOnShelf:
+      return std::string(failure_mode::kObjectMisplaced);
+    case FaultKind::kGripperFailsToHold:
+      return std::string(failure_mode::kGripperFailedToHold);
+    case FaultKind::kMocapLostWhileGripping:
+      return std::string(failure_mode::kMotionCaptureLost);
+    case FaultKind::kControllerFailure:
+      return std::string(failure_mode::kControllerFailed);
     case FaultKind::kGripperSwitchFailsToDetect:
       return std::string(failure_mode::kGripperSwitchFailed);
     case FaultKind::kObjectOutOfWorkspace:
       return std::string(failure_mode::kObjectOutOfWorkspace);
-    case FaultKind::kCameraStops: return std::string(failure_mode::kCameraStopped);
-    case FaultKind::kWindGusts: return "wind_gusts";
-    case FaultKind::kBatterySag: return "battery_sag";
-    case FaultKind::kMarkerOcclusion: return "marker_occlusion";
-    case FaultKind::kTrackerIdConfusion: return "tracker_id_confusion";
+    case FaultKind::kCameraStops:
+      return std::string(failure_mode::kCameraStopped);
+    case FaultKind::kWindGusts:
+      return "wind_gusts";
+    case FaultKind::kBatterySag:
+      return "battery_sag";
+    case FaultKind::kMarkerOcclusion:
+      return "marker_occlusion";
+    case FaultKind::kTrackerIdConfusion:
+      return "tracker_id_confusion";
   }
   return "";
 }
@@ -78,8 +87,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   dsl::ManualClock clock(hardware.time());
   TrialTraceBuffer trace;
   robot.Update(hardware.time());
-  BehaviourLibrary library(model, *setup.vocabulary, robot, setup.world, &collision, clock,
-                           &trace);
+  BehaviourLibrary library(model, *setup.vocabulary, robot, setup.world, &collision, clock, &trace);
   std::string error;
   std::unique_ptr<dsl::Engine> engine = MakeEngine(setup.engine, model, library, clock, &error);
   if (!engine) throw std::invalid_argument(error);
@@ -174,15 +182,21 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
       const std::string mode = FailureModeOfFault(fault.kind);
       if (mode.empty()) continue;
       result.failure_mode = mode;
-      result.failure_detail = fault.key + " at " + std::to_string(fault.time_s) + " s: " +
-                              fault.detail;
+      result.failure_detail =
+          fault.key + " at " + std::to_string(fault.time_s) + " s: " + fault.detail;
       break;
     }
     if (end_reason == "crash") {
       result.failure_mode = std::string(failure_mode::kCrash);
-      result.failure_detail = "crash at " + std::to_string(simulation.Crash().time) + " s";
+      const world::CrashInfo crash = simulation.Crash();
+      result.failure_detail =
+          "crash at " + std::to_string(crash.time) + " s: robot body " +
+          std::to_string(static_cast<int>(crash.robot_body)) + " hit body kind " +
+          std::to_string(static_cast<int>(crash.other)) + " #" + std::to_string(crash.other_index) +
+          ", impulse " + std::to_string(crash.impulse) + " N s at " + std::to_string(crash.speed) +
+          " m/s, in state " + engine->state_name();
     } else if (result.failure_mode.empty()) {
-      result.failure_mode = end_reason == "timeout" ? std::string(failure_mode::kTimeout)
+      result.failure_mode = end_reason == "timeout"  ? std::string(failure_mode::kTimeout)
                             : end_reason == "manual" ? std::string(failure_mode::kManual)
                                                      : "mission_incomplete";
       result.failure_detail = "ended " + end_reason + " in state " + engine->state_name() +

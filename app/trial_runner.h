@@ -44,11 +44,11 @@ struct TrialSetup {
   hw::sim::FaultScenario faults;                  // empty: no injection
   EngineKind engine = EngineKind::kInterpreter;
   dsl::EventScript operator_script;
-  double max_sim_time = 900.0;     // s of simulated time before the trial times out
-  double safe_wait_limit = 20.0;   // s in a safe non-initial state with nothing left to do
+  double max_sim_time = 900.0;    // s of simulated time before the trial times out
+  double safe_wait_limit = 20.0;  // s in a safe non-initial state with nothing left to do
   RobotSystemConfig robot;
   hw::sim::SimHardwareConfig hardware;
-  bool keep_trace = true;          // copy the engine's trace into the result
+  bool keep_trace = true;  // copy the engine's trace into the result
 };
 
 // Throws std::invalid_argument for a setup that cannot run (no model, msm not compiled in,

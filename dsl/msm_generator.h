@@ -29,6 +29,9 @@ namespace sortie::dsl {
 struct MsmGeneratorOptions {
   // Shown in the header comment (the mission file as given on the command line).
   std::string source_path;
+  // The namespace of the machine; empty: sortie::generated::<MsmIdentifier(name)>. Two machines
+  // linked into one program need distinct namespaces (the generated names are inline).
+  std::string name_space;
 };
 
 // The header text. The machine lives in namespace sortie::generated::<MsmIdentifier(name)> and is

@@ -6,6 +6,10 @@
 #include "world/simulation.h"
 
 namespace sortie::hw::sim {
+
+namespace {
+constexpr double kLandingGearHeight = 0.15;  // m from the body centre to the landing gear's feet
+}  // namespace
 namespace {
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
@@ -210,10 +214,17 @@ controllers::RpytCommand SimAutopilot::BuiltInCommand(const controllers::Quadrot
       reference_.yaw = controllers::WrapAngle(reference_.yaw + velocity_goal_.yaw_rate * dt);
       break;
     case FlightMode::kLanding: {
-      // Descend until the vehicle presses on whatever is below it for half a second.
-      reference_.position.z() = std::max(reference_.position.z() - config_.descent_rate_mps * dt,
-                                         vehicle.position.z() - 0.5);
-      reference_.velocity.z() = -config_.descent_rate_mps;
+      // Descend until the vehicle presses on whatever is below it for half a second, slowing
+      // down over the last half metre as autopilots do with their ground-range sensor, so the
+      // touchdown is gentle (1/4 of the descent rate at contact).
+      const world::RayHit below =
+          simulation_.RayCast(vehicle.position, vehicle.position - Eigen::Vector3d(0.0, 0.0, 3.0));
+      const double clearance =
+          below.hit ? std::max(0.0, 3.0 * below.fraction - kLandingGearHeight) : 3.0;
+      const double rate = config_.descent_rate_mps * std::clamp(clearance / 0.5, 0.25, 1.0);
+      reference_.position.z() =
+          std::max(reference_.position.z() - rate * dt, vehicle.position.z() - 0.5);
+      reference_.velocity.z() = -rate;
       const bool resting = reference_.position.z() < vehicle.position.z() - 0.2 &&
                            std::abs(vehicle.velocity.z()) < 0.05;
       ground_contact_s_ = resting ? ground_contact_s_ + dt : 0.0;

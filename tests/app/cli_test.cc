@@ -52,9 +52,7 @@ TEST(Cli, UnknownTopLevelOptionExitsTwo) {
   EXPECT_NE(r.err.find("unknown option '--frobnicate'"), std::string::npos);
 }
 
-TEST(Cli, NoArgumentsIsAUsageError) {
-  EXPECT_EQ(RunCli({}).code, kExitUsage);
-}
+TEST(Cli, NoArgumentsIsAUsageError) { EXPECT_EQ(RunCli({}).code, kExitUsage); }
 
 TEST(Cli, EverySubcommandHasItsOwnHelp) {
   for (const Command& command : Commands()) {

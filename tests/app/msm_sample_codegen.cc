@@ -20,12 +20,12 @@ int main(int argc, char** argv) {
   std::string entries;
   for (const auto& model : models) {
     const std::string id = sortie::dsl::MsmIdentifier(model.name);
-    std::ofstream(dir + "/" + model.name + "_sample.h")
-        << sortie::dsl::GenerateMsmHeader(model, {"tests/dsl/sample_missions.h"});
+    std::ofstream(dir + "/" + model.name + "_sample.h") << sortie::dsl::GenerateMsmHeader(
+        model, {"tests/dsl/sample_missions.h", "sortie::generated_samples::" + id});
     std::ofstream(dir + "/" + model.name + "_sample.cc")
         << "#include \"" << model.name << "_sample.h\"\n\nnamespace sortie::app::testing {\n"
         << "const ::sortie::dsl::CompiledMachine* Sample_" << id << "() {\n"
-        << "  return &::sortie::generated::" << id << "::kMachine;\n}\n}  // namespace\n";
+        << "  return &::sortie::generated_samples::" << id << "::kMachine;\n}\n}  // namespace\n";
     table += "const ::sortie::dsl::CompiledMachine* Sample_" + id + "();\n";
     entries += "Sample_" + id + "(), ";
   }

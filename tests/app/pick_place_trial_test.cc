@@ -45,8 +45,8 @@ std::string Summary(const TrialResult& result) {
     if (record.kind == dsl::TraceRecord::Kind::kFired ||
         record.kind == dsl::TraceRecord::Kind::kRejected ||
         record.kind == dsl::TraceRecord::Kind::kNote) {
-      out << "  " << record.time << " " << record.from << " " << record.event << " "
-          << record.to << " " << record.reason << record.detail << "\n";
+      out << "  " << record.time << " " << record.from << " " << record.event << " " << record.to
+          << " " << record.reason << record.detail << "\n";
     }
   }
   return out.str();

@@ -150,10 +150,11 @@ TEST(Statistics, TableShowsThesisUnitsAndBothTables) {
         "5/5 trials, seeds 1000..1004", "Pick success rate         3/5 (60.0%)",
         "Overall success rate      2/5 (40.0%)", "Min pick time             6.5 s",
         "Mean pick time            14.3 s", "Max pick time             25.0 s",
-        "Mean absolute error x     2.50 cm [", "Mean absolute error yaw   0.030 rad [0.030, 0.030]",
-        "camera_stopped            Camera stops responding due to driver errors   2",
-        "gripper_failed_to_hold    Gripper failed to hold onto object             1",
-        "total                                                                    3"}) {
+        "Mean absolute error x     2.50 cm [1.50, 3.50]",
+        "Mean absolute error yaw   0.030 rad [0.030, 0.030]",
+        "camera_stopped           Camera stops responding due to driver errors   2",
+        "gripper_failed_to_hold   Gripper failed to hold onto object             1",
+        "total                                                                   3"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << expected << "\n" << text;
   }
 }
@@ -231,12 +232,12 @@ struct CliResult {
   std::string err;
 };
 
+// `sortie stats ARGS...`
 CliResult RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "sortie");
-  std::vector<const char*> argv;
-  for (const auto& a : args) argv.push_back(a.c_str());
+  EXPECT_EQ(args.front(), "stats");
+  args.erase(args.begin());
   std::ostringstream out, err;
-  const int code = Main(static_cast<int>(argv.size()), argv.data(), out, err);
+  const int code = StatsCommand(CommandContext{args, out, err});
   return {code, out.str(), err.str()};
 }
 

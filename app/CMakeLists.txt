@@ -14,12 +14,16 @@ add_executable(sortie_msm_codegen msm_codegen_main.cc robot_vocabulary.cc)
 sortie_target_flags(sortie_msm_codegen)
 target_link_libraries(sortie_msm_codegen PRIVATE sortie_dsl)
 
-# sortie_msm_machine_library(TARGET TABLE_FUNCTION NAMESPACE GENERATOR_COMMAND... ) helpers.
+# sortie_msm_library(TARGET SOURCES ...): a C++17 library of generated machine sources.
 function(sortie_msm_library target)
   cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
   add_library(${target} STATIC ${ARG_SOURCES})
   set_target_properties(${target} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror -ftemplate-depth=2048)
+  # -g0: debug info for MSM's template machinery is what costs memory (pick_place: 3.4 GB and
+  # 84 s with -g, 0.8 GB and 22 s without, on the shared 2-core machine); the engine logic the
+  # machines call into keeps its debug info in sortie_dsl.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror -ftemplate-depth=2048
+                                           -g0)
   target_include_directories(${target} PUBLIC "${PROJECT_SOURCE_DIR}")
   target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
   target_link_libraries(${target} PRIVATE Boost::headers)

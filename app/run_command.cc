@@ -25,7 +25,7 @@ namespace po = boost::program_options;
 
 namespace {
 
-constexpr int kDefaultCampaignTrials = 20;
+constexpr int kDefaultCampaignTrials = 101;  // as the thesis's Table 6.3
 
 void PrintSummary(std::ostream& out, const TrialResult& result, std::uint64_t seed,
                   double wall_seconds) {

@@ -408,6 +408,17 @@ void BehaviourLibrary::VisualServoPrePick(const dsl::BehaviourCall& call,
     return;
   }
   if (open_pick_ < 0 || picks_[open_pick_].object_marker != *marker) {
+    // A package dropped earlier (its pick was closed, or another package was picked since) is
+    // picked again: its record counts the new attempt (one record per package, PickRecord).
+    open_pick_ = -1;
+    for (std::size_t i = 0; i < picks_.size(); ++i) {
+      if (picks_[i].object_marker == *marker && !picks_[i].place_time) {
+        open_pick_ = static_cast<int>(i);
+      }
+    }
+    if (open_pick_ >= 0) cycle_start_ = clock_.Now();
+  }
+  if (open_pick_ < 0) {
     PickRecord record;
     record.object_marker = *marker;
     const world::Slot* slot = SlotById(package->destination_slot);

@@ -1,5 +1,5 @@
-// The subcommands of the `sortie` executable. Each one parses its own options (Boost.Program_options)
-// from the arguments after its name and returns a process exit code.
+// The subcommands of the `sortie` executable. Each one parses its own options
+// (Boost.Program_options) from the arguments after its name and returns a process exit code.
 #pragma once
 
 #include <iosfwd>

@@ -181,8 +181,11 @@ void RobotSystem::RunUavController(double now, double dt) {
   const controllers::AccelerationControllerOutput output =
       acceleration_controller_.Compute(vehicle_, commanded);
   last_saturated_ = output.saturation.any();
+  // A pose estimate dead-reckoned past mocap_timeout is no input to fly on: report critical so
+  // that the mission aborts to the autopilot's hover before the drift flies the robot into
+  // something.
   monitor_.Update(dt, vehicle_, reference_point_, finished, output.saturation.any(),
-                  output.input_valid);
+                  output.input_valid && vehicle_valid_);
   if (autopilot_.CommandRpyt(output.command) == hw::CommandResult::kAccepted) {
     last_thrust_command_ = output.command.thrust;
   }

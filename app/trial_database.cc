@@ -374,8 +374,8 @@ struct TrialDatabase::Impl {
       } catch (const TrialDatabaseError& e) {
         if (e.kind() != Kind::kCannotOpen && e.kind() != Kind::kReadOnly) throw;
         // A WAL database in a directory this account cannot write: sqlite cannot create the
-        // shared-memory file beside it (SQLITE_CANTOPEN or SQLITE_READONLY_CANTINIT). Nobody writes it through this account, so read the file
-        // as immutable.
+        // shared-memory file beside it (SQLITE_CANTOPEN or SQLITE_READONLY_CANTINIT). Nobody writes
+        // it through this account, so read the file as immutable.
         sqlite3_close_v2(db);
         db = nullptr;
         OpenConnection(PercentEncodedFileUri(path) + "?mode=ro&immutable=1",

@@ -94,6 +94,9 @@ struct TrialResult {
   double sim_time = 0.0;                    // s of simulated (mission-clock) time
   double wall_time = 0.0;                   // s of wall time; Campaign measures and sets it
   std::vector<dsl::TraceRecord> trace;      // every engine record, in sequence order
+  // Not stored in the trial database (trace and picks say the same to a reader):
+  std::string final_state;                   // the engine's state when the trial ended
+  std::vector<std::string> faults_injected;  // "<fault name>: <detail>" per fault that started
 
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };

@@ -170,6 +170,13 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
     }
   }
   result.tracking = robot.tracking_metrics();
+  result.final_state = engine->state_name();
+  for (const hw::sim::FaultRecord& fault : hardware.faults().Log()) {
+    if (fault.started) {
+      result.faults_injected.push_back(std::string(hw::sim::FaultName(fault.kind)) + ": " +
+                                       fault.detail);
+    }
+  }
 
   const bool all_placed = result.packages_placed == result.packages_total;
   if (all_placed && end_reason != "crash") {

@@ -1,0 +1,110 @@
+// `sortie run` input handling: every bad input is refused with its location and exit 2 (or 1 for
+// errors in the mission) before anything flies or is written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+
+namespace sortie::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+CliResult RunCli(std::vector<std::string> args) {
+  args.insert(args.begin(), {"sortie", "run"});
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  const int code = Main(static_cast<int>(argv.size()), argv.data(), out, err);
+  return {code, out.str(), err.str()};
+}
+
+class RunCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("sortie_run_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) {
+    const fs::path path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+  std::string Db() const { return (dir_ / "trials.db").string(); }
+  fs::path dir_;
+};
+
+const std::string kMission = std::string(SORTIE_SOURCE_DIR) + "/missions/pick_place.mission";
+
+TEST_F(RunCommandTest, MissingMissionFileIsAnInputErrorAndWritesNoDatabase) {
+  const CliResult r = RunCli({(dir_ / "nope.mission").string(), "--db", Db()});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("nope.mission: cannot read the mission file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Db()));
+}
+
+TEST_F(RunCommandTest, MissionWithErrorsExitsOneWithItsDiagnostics) {
+  const std::string mission =
+      Write("bad.mission", "mission bad\nrobot uav\ninitial Nowhere\nstate A\n");
+  const CliResult r = RunCli({mission, "--db", Db()});
+  EXPECT_EQ(r.code, kExitFailure);
+  EXPECT_NE(r.err.find("bad.mission:3:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Db()));
+}
+
+TEST_F(RunCommandTest, UnknownFaultIsRefusedWithFileAndKey) {
+  const std::string faults = Write("faults.toml", "[faults.teleporter]\nprobability = 1.0\n");
+  const CliResult r = RunCli({kMission, "--faults", faults, "--db", Db()});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("faults.toml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("teleporter"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Db()));
+}
+
+TEST_F(RunCommandTest, BrokenWorldFileIsRefusedWithItsLocation) {
+  const std::string world = Write("world.toml", "name = \"w\"\n[room]\nmin = [0, 0]\n");
+  const CliResult r = RunCli({kMission, "--world", world, "--db", Db()});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("world.toml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("room.min"), std::string::npos) << r.err;
+}
+
+TEST_F(RunCommandTest, BadJobsAndTrialsAreUsageErrors) {
+  EXPECT_EQ(RunCli({kMission, "--jobs", "0", "--db", Db()}).code, kExitUsage);
+  EXPECT_EQ(RunCli({kMission, "--trials", "0", "--db", Db()}).code, kExitUsage);
+  EXPECT_EQ(RunCli({kMission, "--engine", "warp", "--db", Db()}).code, kExitUsage);
+  EXPECT_FALSE(fs::exists(Db()));
+}
+
+TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {
+  const CliResult r = RunCli({kMission, "--events", (dir_ / "none.events").string(), "--db", Db()});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("none.events"), std::string::npos) << r.err;
+}
+
+TEST_F(RunCommandTest, ADatabaseThatIsNotSortiesIsRefusedAndLeftUntouched) {
+  const std::string db = Write("other.db", "this is not an sqlite file at all\n");
+  const CliResult r = RunCli({kMission, "--db", db, "--max-time", "5"});
+  EXPECT_EQ(r.code, kExitUsage);
+  std::ifstream in(db);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "this is not an sqlite file at all\n");
+}
+
+}  // namespace
+}  // namespace sortie::app

@@ -477,11 +477,12 @@ void BehaviourLibrary::PokeGrasp(const dsl::BehaviourCall& call, dsl::EventArgum
                          Format(body.translation()) + (started ? "" : " (refused)"));
 }
 
-void BehaviourLibrary::VisualServoPrePlace(const dsl::BehaviourCall& call, dsl::EventArguments) {
+void BehaviourLibrary::ServoToDestinationSlot(const dsl::BehaviourCall& call, const char* what,
+                                              bool slow) {
   const world::Package* package = held_marker_ ? PackageByMarker(*held_marker_) : nullptr;
   const world::Slot* slot = package ? SlotById(package->destination_slot) : nullptr;
   if (slot == nullptr || !slot->marker) {
-    Note("visual_servo_pre_place", "refused: no held package or its slot has no marker");
+    Note(what, "refused: no held package or its slot has no marker");
     robot_.AbortUav();
     return;
   }
@@ -490,43 +491,24 @@ void BehaviourLibrary::VisualServoPrePlace(const dsl::BehaviourCall& call, dsl::
   // The shelf is mapped: servo from the map's marker pose, then on live sightings.
   const Eigen::Isometry3d marker_pose =
       robot_.MarkerInWorld(target_marker_).value_or(slot->marker->pose);
+  const double yaw =
+      std::atan2(-marker_pose.linear()(1, 2), -marker_pose.linear()(0, 2));  // facing the marker
   const Eigen::Vector3d release_world =
       slot->pose.translation() +
       Eigen::Vector3d(0, 0, package->HalfExtents().z() + kPlaceClearance) +
-      YawPose(Eigen::Vector3d::Zero(),
-              std::atan2(-marker_pose.linear()(1, 2), -marker_pose.linear()(0, 2)))
-              .linear() *
-          held_plate_offset_;
+      YawPose(Eigen::Vector3d::Zero(), yaw).linear() * held_plate_offset_;
   const Eigen::Vector3d release_in_marker = slot->marker->pose.inverse() * release_world;
   const Eigen::Vector3d offset(Number(call, 0), Number(call, 1), Number(call, 2));
-  ServoEffectorTo(target_marker_, marker_pose, release_in_marker + offset,
-                  "visual_servo_pre_place");
+  ServoEffectorTo(target_marker_, marker_pose, release_in_marker + offset, what, slow);
+}
+
+void BehaviourLibrary::VisualServoPrePlace(const dsl::BehaviourCall& call, dsl::EventArguments) {
+  ServoToDestinationSlot(call, "visual_servo_pre_place", /*slow=*/false);
 }
 
 void BehaviourLibrary::VisualServoPlace(const dsl::BehaviourCall& call, dsl::EventArguments) {
-  // Same target point as the pre-place, without the standoff.
-  const world::Package* package = held_marker_ ? PackageByMarker(*held_marker_) : nullptr;
-  const world::Slot* slot = package ? SlotById(package->destination_slot) : nullptr;
-  if (slot == nullptr || !slot->marker) {
-    Note("visual_servo_place", "refused: no held package or its slot has no marker");
-    robot_.AbortUav();
-    return;
-  }
-  target_kind_ = Target::kSlot;
-  target_marker_ = slot->marker->id;
-  const Eigen::Isometry3d marker_pose =
-      robot_.MarkerInWorld(target_marker_).value_or(slot->marker->pose);
-  const Eigen::Vector3d release_world =
-      slot->pose.translation() +
-      Eigen::Vector3d(0, 0, package->HalfExtents().z() + kPlaceClearance) +
-      YawPose(Eigen::Vector3d::Zero(),
-              std::atan2(-marker_pose.linear()(1, 2), -marker_pose.linear()(0, 2)))
-              .linear() *
-          held_plate_offset_;
-  const Eigen::Vector3d release_in_marker = slot->marker->pose.inverse() * release_world;
-  const Eigen::Vector3d offset(Number(call, 0), Number(call, 1), Number(call, 2));
-  ServoEffectorTo(target_marker_, marker_pose, release_in_marker + offset, "visual_servo_place",
-                  /*slow=*/true);
+  // The release point itself, approached gently (the extended arm dips as the vehicle tilts).
+  ServoToDestinationSlot(call, "visual_servo_place", /*slow=*/true);
 }
 
 void BehaviourLibrary::VisualServoToMarker(const dsl::BehaviourCall& call, dsl::EventArguments) {

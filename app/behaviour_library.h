@@ -79,6 +79,9 @@ class BehaviourLibrary final : public dsl::BehaviourHost {
   bool ServoEffectorTo(int marker, const Eigen::Isometry3d& marker_pose,
                        const Eigen::Vector3d& target_in_marker, const char* what,
                        bool slow = false);
+  // Servo the held package to its destination slot's release point, offset by the call's
+  // (dx, dy, dz) in the slot marker's frame.
+  void ServoToDestinationSlot(const dsl::BehaviourCall& call, const char* what, bool slow);
   bool GoalInsideRoom(const Eigen::Vector3d& goal) const;
   bool PathClear(const Eigen::Vector3d& goal) const;
 

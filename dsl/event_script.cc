@@ -28,42 +28,6 @@ bool IsName(std::string_view text) {
   });
 }
 
-const char* DimensionWord(Dimension dimension) {
-  switch (dimension) {
-    case Dimension::kNone:
-      return "a plain number";
-    case Dimension::kLength:
-      return "a length";
-    case Dimension::kTime:
-      return "a duration";
-    case Dimension::kFrequency:
-      return "a frequency";
-    case Dimension::kRatio:
-      return "a ratio";
-    case Dimension::kAngle:
-      return "an angle";
-    case Dimension::kSpeed:
-      return "a speed";
-    case Dimension::kAngularSpeed:
-      return "an angular speed";
-  }
-  return "a number";
-}
-
-const char* TypeWord(ValueType type) {
-  switch (type) {
-    case ValueType::kNumber:
-      return "a number";
-    case ValueType::kInteger:
-      return "an integer";
-    case ValueType::kBoolean:
-      return "a boolean";
-    case ValueType::kString:
-      return "a string";
-  }
-  return "a value";
-}
-
 // Splits "a: 1 m, b: \"x, y\"" at top-level commas.
 std::vector<std::string_view> SplitArguments(std::string_view text) {
   std::vector<std::string_view> parts;
@@ -190,11 +154,11 @@ std::string ResolveEventCall(const MissionModel& model, const EventCall& call, i
     }
     if (value.type != parameter.type) {
       return declared.name + " argument '" + parameter.name + "' must be " +
-             TypeWord(parameter.type) + ", got " + TypeWord(value.type);
+             TypePhrase(parameter.type) + ", got " + TypePhrase(value.type);
     }
     if (parameter.type == ValueType::kNumber && value.dimension != parameter.dimension) {
       return declared.name + " argument '" + parameter.name + "' must be " +
-             DimensionWord(parameter.dimension) + ", got " + DimensionWord(value.dimension);
+             DimensionPhrase(parameter.dimension) + ", got " + DimensionPhrase(value.dimension);
     }
     ordered.push_back(std::move(value));
   }

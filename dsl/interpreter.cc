@@ -13,42 +13,6 @@ namespace {
   std::abort();
 }
 
-const char* DimensionName(Dimension dimension) {
-  switch (dimension) {
-    case Dimension::kNone:
-      return "a plain number";
-    case Dimension::kLength:
-      return "a length";
-    case Dimension::kTime:
-      return "a duration";
-    case Dimension::kFrequency:
-      return "a frequency";
-    case Dimension::kRatio:
-      return "a ratio";
-    case Dimension::kAngle:
-      return "an angle";
-    case Dimension::kSpeed:
-      return "a speed";
-    case Dimension::kAngularSpeed:
-      return "an angular speed";
-  }
-  return "a number";
-}
-
-const char* TypeName(ValueType type) {
-  switch (type) {
-    case ValueType::kNumber:
-      return "a number";
-    case ValueType::kInteger:
-      return "an integer";
-    case ValueType::kBoolean:
-      return "a boolean";
-    case ValueType::kString:
-      return "a string";
-  }
-  return "a value";
-}
-
 }  // namespace
 
 std::string CheckEventArguments(const MissionModel& model, int event,
@@ -75,11 +39,11 @@ std::string CheckEventArguments(const MissionModel& model, int event,
                                                           value.type == ValueType::kInteger);
     if (!type_ok) {
       return declared.name + " argument '" + parameter.name + "' must be " +
-             TypeName(parameter.type) + ", got " + TypeName(value.type);
+             TypePhrase(parameter.type) + ", got " + TypePhrase(value.type);
     }
     if (parameter.type == ValueType::kNumber && value.dimension != parameter.dimension) {
       return declared.name + " argument '" + parameter.name + "' must be " +
-             DimensionName(parameter.dimension) + ", got " + DimensionName(value.dimension);
+             DimensionPhrase(parameter.dimension) + ", got " + DimensionPhrase(value.dimension);
     }
   }
   return "";

@@ -63,6 +63,10 @@ struct Value {
   friend bool operator==(const Value&, const Value&) = default;
 };
 
+// "a length", "an angle", ... and "an integer", "a string", ...: for messages.
+const char* DimensionPhrase(Dimension dimension);
+const char* TypePhrase(ValueType type);
+
 // A named, typed parameter of an event or a behaviour signature.
 struct Parameter {
   std::string name;

@@ -3,12 +3,14 @@
 // world with the thesis's fault mix (Table 6.4).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "app/campaign.h"
 #include "app/command_options.h"
@@ -92,11 +94,13 @@ int RunCommand(const CommandContext& context) {
   if (!engine) return kExitUsage;
   const bool default_campaign = values.count("mission") == 0;
   const bool resume = values.count("resume") > 0;
-  const int jobs = values["jobs"].as<int>();
-  if (jobs < 1 || jobs > 64) {
-    context.err << "sortie run: --jobs must be between 1 and 64, got " << jobs << "\n";
+  int jobs = values["jobs"].as<int>();
+  if (jobs < 0 || jobs > 64) {
+    context.err << "sortie run: --jobs must be between 0 (one per core) and 64, got " << jobs
+                << "\n";
     return kExitUsage;
   }
+  if (jobs == 0) jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int trials = -1;
   if (values.count("trials")) {
     trials = values["trials"].as<int>();

@@ -85,7 +85,8 @@ TEST_F(RunCommandTest, BrokenWorldFileIsRefusedWithItsLocation) {
 }
 
 TEST_F(RunCommandTest, BadJobsAndTrialsAreUsageErrors) {
-  EXPECT_EQ(RunCli({kMission, "--jobs", "0", "--db", Db()}).code, kExitUsage);
+  EXPECT_EQ(RunCli({kMission, "--jobs", "-1", "--db", Db()}).code, kExitUsage);
+  EXPECT_EQ(RunCli({kMission, "--jobs", "65", "--db", Db()}).code, kExitUsage);
   EXPECT_EQ(RunCli({kMission, "--trials", "0", "--db", Db()}).code, kExitUsage);
   EXPECT_EQ(RunCli({kMission, "--engine", "warp", "--db", Db()}).code, kExitUsage);
   EXPECT_FALSE(fs::exists(Db()));

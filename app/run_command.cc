@@ -75,7 +75,8 @@ int RunCommand(const CommandContext& context) {
       "campaign)")("no-faults", "run the default campaign without fault injection")(
       "seed", po::value<std::uint64_t>()->default_value(1), "seed of the first trial")(
       "trials", po::value<int>(), "run a campaign of N seeded trials")(
-      "jobs,j", po::value<int>()->default_value(1), "worker threads for a campaign")(
+      "jobs,j", po::value<int>()->default_value(0),
+      "worker threads for a campaign (0: one per core); results never depend on it")(
       "db", po::value<std::string>()->default_value("sortie.db"), "trial database file")(
       "resume", po::value<std::int64_t>()->implicit_value(0),
       "complete an interrupted campaign (ID, default: the latest) without repeating trials")(

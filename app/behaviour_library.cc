@@ -70,6 +70,7 @@ struct BehaviourLibrary::Handlers {
         {"go_home", &B::GoHome},
         {"abort_controllers", &B::AbortControllers},
         {"hold_position", &B::HoldPosition},
+        {"use_controller", &B::UseController},
         {"arm_power_on", &B::ArmPowerOn},
         {"arm_power_off", &B::ArmPowerOff},
         {"arm_fold", &B::ArmFold},
@@ -348,6 +349,19 @@ void BehaviourLibrary::AbortControllers(const dsl::BehaviourCall&, dsl::EventArg
 void BehaviourLibrary::HoldPosition(const dsl::BehaviourCall&, dsl::EventArguments) {
   robot_.AbortUav();
   Note("hold_position", Format(robot_.vehicle().position));
+}
+
+void BehaviourLibrary::UseController(const dsl::BehaviourCall& call, dsl::EventArguments) {
+  // The checker admits only the vocabulary's choices; a hand-built call gets a note, no change.
+  const std::string& name = call.arguments.at(0).text;
+  const auto controller = ParseTrackingController(name);
+  if (!controller) {
+    Note("use_controller", "unknown controller '" + name + "', keeping " +
+                               std::string(TrackingControllerName(robot_.tracking_controller())));
+    return;
+  }
+  robot_.set_tracking_controller(*controller);
+  Note("use_controller", name);
 }
 
 void BehaviourLibrary::ArmPowerOn(const dsl::BehaviourCall&, dsl::EventArguments) {

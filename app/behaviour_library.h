@@ -95,6 +95,7 @@ class BehaviourLibrary final : public dsl::BehaviourHost {
   void GoHome(const dsl::BehaviourCall& call, dsl::EventArguments event);
   void AbortControllers(const dsl::BehaviourCall& call, dsl::EventArguments event);
   void HoldPosition(const dsl::BehaviourCall& call, dsl::EventArguments event);
+  void UseController(const dsl::BehaviourCall& call, dsl::EventArguments event);
   void ArmPowerOn(const dsl::BehaviourCall& call, dsl::EventArguments event);
   void ArmPowerOff(const dsl::BehaviourCall& call, dsl::EventArguments event);
   void ArmFold(const dsl::BehaviourCall& call, dsl::EventArguments event);

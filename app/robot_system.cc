@@ -30,6 +30,24 @@ controllers::ReferencePoint AtRest(const controllers::QuadrotorState& state) {
 
 }  // namespace
 
+std::string_view TrackingControllerName(TrackingController controller) {
+  switch (controller) {
+    case TrackingController::kAcceleration:
+      return "acceleration";
+    case TrackingController::kMpc:
+      return "mpc";
+  }
+  return "acceleration";
+}
+
+std::optional<TrackingController> ParseTrackingController(std::string_view name) {
+  for (const TrackingController controller :
+       {TrackingController::kAcceleration, TrackingController::kMpc}) {
+    if (name == TrackingControllerName(controller)) return controller;
+  }
+  return std::nullopt;
+}
+
 RobotSystem::RobotSystem(hw::Autopilot& autopilot, hw::Arm& arm, hw::Gripper& gripper,
                          hw::PoseSource& motion_capture, hw::Tracker& tracker,
                          const world::RobotDescription& robot, RobotSystemConfig config)
@@ -41,12 +59,21 @@ RobotSystem::RobotSystem(hw::Autopilot& autopilot, hw::Arm& arm, hw::Gripper& gr
       config_(config),
       arm_geometry_(ArmGeometryOf(robot)),
       body_front_(robot.body_half_extents.x()),
+      tracking_controller_(config.tracking_controller),
       acceleration_controller_(config.acceleration),
       monitor_(config.status),
       thrust_gain_estimator_(config.thrust_gain),
       bias_estimator_(config.euler_bias) {
   arm_target_ = arm_.State().angles;
   camera_in_body_ = tracker_.CameraInBody();
+  set_tracking_controller(tracking_controller_);
+}
+
+void RobotSystem::set_tracking_controller(TrackingController controller) {
+  tracking_controller_ = controller;
+  if (controller == TrackingController::kMpc && !mpc_controller_) {
+    mpc_controller_ = std::make_unique<controllers::MpcQuadrotorController>(config_.mpc);
+  }
 }
 
 double RobotSystem::MotionCaptureAge(double now) const {
@@ -99,6 +126,8 @@ bool RobotSystem::StartController(std::unique_ptr<controllers::ReferenceTrajecto
   servo_ = nullptr;
   monitor_.Activate();
   acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
+  if (mpc_controller_) mpc_controller_->Reset();  // a new reference: no stale warm start
+  next_mpc_solve_ = now;
   return true;
 }
 
@@ -163,29 +192,62 @@ void RobotSystem::UpdateVisualServo(double now) {
   servo_->UpdateMarker(now - active_.start_time, pose);
 }
 
-void RobotSystem::RunUavController(double now, double dt) {
-  const double t = now - active_.start_time;
-  reference_point_ = active_.trajectory->Evaluate(t);
-  const bool finished = active_.trajectory->Finished(t);
-  acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
-  acceleration_controller_.set_attitude_bias(bias_estimator_.bias());
-  // Integral action (see RobotSystemConfig::integral_gain), frozen while the command saturates.
+void RobotSystem::UpdateIntegralAction(double dt) {
+  // See RobotSystemConfig::integral_gain; frozen while the command saturates.
   const Eigen::Vector3d position_error = reference_point_.position - vehicle_.position;
   if (vehicle_valid_ && !last_saturated_ && position_error.allFinite()) {
     integral_acceleration_ += config_.integral_gain.cwiseProduct(position_error) * dt;
     integral_acceleration_ = integral_acceleration_.cwiseMax(-config_.max_integral_acceleration)
                                  .cwiseMin(config_.max_integral_acceleration);
   }
+}
+
+RobotSystem::TrackerOutput RobotSystem::RunAccelerationController() {
+  acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
+  acceleration_controller_.set_attitude_bias(bias_estimator_.bias());
   controllers::ReferencePoint commanded = reference_point_;
   commanded.acceleration += integral_acceleration_;
   const controllers::AccelerationControllerOutput output =
       acceleration_controller_.Compute(vehicle_, commanded);
-  last_saturated_ = output.saturation.any();
+  return {output.command, output.saturation.any(), output.input_valid};
+}
+
+RobotSystem::TrackerOutput RobotSystem::RunMpcController(double now, double t) {
+  // Solve once per MPC step (the horizon's h); the autopilot holds the sent set point between.
+  const double period = config_.mpc.time_step;
+  if (now + 1e-9 < next_mpc_solve_) return mpc_output_;
+  next_mpc_solve_ = std::max(next_mpc_solve_ + period, now + 0.5 * period);
+  mpc_controller_->set_thrust_gain(thrust_gain_estimator_.thrust_gain());
+  mpc_controller_->set_attitude_bias(bias_estimator_.bias());
+  // The integral term enters the MPC as the external acceleration a_e of (4.1) it must cancel:
+  // commanding a_r + I (acceleration controller) is planning against a_e = -I.
+  mpc_controller_->set_external_acceleration(-integral_acceleration_);
+  const controllers::MpcQuadrotorControllerOutput output =
+      mpc_controller_->Compute(vehicle_, *active_.trajectory, t);
+  ++tracker_usage_.mpc_solves;
+  if (output.solver.status != controllers::DdpStatus::kConverged) {
+    ++tracker_usage_.mpc_unconverged_solves;
+  }
+  mpc_output_ = {output.command, output.saturated, output.input_valid, output.reason};
+  return mpc_output_;
+}
+
+void RobotSystem::RunUavController(double now, double dt) {
+  const double t = now - active_.start_time;
+  reference_point_ = active_.trajectory->Evaluate(t);
+  const bool finished = active_.trajectory->Finished(t);
+  UpdateIntegralAction(dt);
+  const bool mpc = tracking_controller_ == TrackingController::kMpc;
+  ++(mpc ? tracker_usage_.mpc_periods : tracker_usage_.acceleration_periods);
+  const TrackerOutput output = mpc ? RunMpcController(now, t) : RunAccelerationController();
+  last_saturated_ = output.saturated;
   // A pose estimate dead-reckoned past mocap_timeout is no input to fly on: report critical so
   // that the mission aborts to the autopilot's hover before the drift flies the robot into
-  // something.
-  monitor_.Update(dt, vehicle_, reference_point_, finished, output.saturation.any(),
+  // something. A diverged MPC solve is critical too; its command is already the safe one.
+  monitor_.Update(dt, vehicle_, reference_point_, finished, output.saturated,
                   output.input_valid && vehicle_valid_);
+  if (output.critical != controllers::CriticalReason::kNone)
+    monitor_.ReportCritical(output.critical);
   if (autopilot_.CommandRpyt(output.command) == hw::CommandResult::kAccepted) {
     last_thrust_command_ = output.command.thrust;
   }

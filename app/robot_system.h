@@ -12,16 +12,19 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "app/trial_result.h"
 #include "controllers/acceleration_controller.h"
 #include "controllers/arm_controller.h"
 #include "controllers/controller_status_monitor.h"
 #include "controllers/euler_bias_estimator.h"
+#include "controllers/mpc_quadrotor_controller.h"
 #include "controllers/polynomial_reference.h"
 #include "controllers/reference_trajectory.h"
 #include "controllers/thrust_gain_estimator.h"
@@ -35,15 +38,30 @@
 
 namespace sortie::app {
 
+// The UAV group's trajectory tracker (§6.3.1 or §6.3.2): both follow the same references and
+// send roll, pitch, yaw rate and thrust to the autopilot.
+enum class TrackingController {
+  kAcceleration,  // (6.1)-(6.6) plus the integral term below, every control period
+  kMpc,           // DDP / Stagewise-Newton MPC on the model (4.1), every MPC time step
+};
+
+std::string_view TrackingControllerName(TrackingController controller);  // "acceleration", "mpc"
+std::optional<TrackingController> ParseTrackingController(std::string_view name);
+
 struct RobotSystemConfig {
   double control_rate_hz = 100.0;  // the UAV connector's rate (50-100 Hz in the thesis)
+  TrackingController tracking_controller = TrackingController::kAcceleration;
   controllers::AccelerationControllerConfig acceleration;
+  // The MPC solves once per mpc.time_step (50 Hz, N = 100 as in §4.1.4.4); between solves the
+  // connector re-sends the last command at control_rate_hz.
+  controllers::MpcQuadrotorControllerConfig mpc;
   controllers::ControllerStatusMonitorConfig status;
   controllers::ThrustGainEstimatorConfig thrust_gain;
   controllers::EulerBiasEstimatorConfig euler_bias;
   controllers::PolynomialReferenceConfig polynomial{0.6, 0.6, 1.5};
   controllers::PolynomialReferenceConfig approach_polynomial{0.12, 0.3, 3.0};
-  // Integral action on the position error, added to the feed-forward acceleration of (6.1):
+  // Integral action on the position error, added to the feed-forward acceleration of (6.1) (for
+  // the MPC: the external acceleration a_e of (4.1) it plans against):
   // a carried package on the extended arm shifts the centre of mass, and the autopilot's attitude
   // loop then holds a small steady tilt error that (6.1)'s PD terms leave as a position offset.
   // Not in the thesis; zero gains give (6.1) exactly. 1/s^3, and a bound in m/s^2.
@@ -60,8 +78,8 @@ struct RobotSystemConfig {
 // What the UAV group is doing.
 enum class UavMode {
   kAutopilot,    // the autopilot's own modes (landed, take-off, hover, landing)
-  kTrajectory,   // acceleration controller on a fixed reference (polynomial, poke)
-  kVisualServo,  // acceleration controller on a reference re-planned from a marker
+  kTrajectory,   // the tracking controller on a fixed reference (polynomial, poke)
+  kVisualServo,  // the tracking controller on a reference re-planned from a marker
 };
 
 // A reference tracked by the UAV group, with when it started.
@@ -107,6 +125,12 @@ class RobotSystem {
   // Stops the active controller and lets the autopilot hold position (hover).
   void AbortUav();
   UavMode uav_mode() const { return uav_mode_; }
+  // Which tracker flies the references; a change takes effect with the next reference.
+  void set_tracking_controller(TrackingController controller);
+  TrackingController tracking_controller() const { return tracking_controller_; }
+  // Control periods per tracker and the MPC's solves so far (the MPC's budget is fixed: a solve
+  // that spends it without converging still sends its improved plan).
+  const TrackerUsage& tracker_usage() const { return tracker_usage_; }
   controllers::ControllerStatus uav_status() const;
   controllers::CriticalReason uav_critical_reason() const { return monitor_.critical_reason(); }
   double position_error() const { return monitor_.position_error(); }
@@ -144,6 +168,16 @@ class RobotSystem {
   void UpdateEstimate(double now);
   void UpdateVisualServo(double now);
   void RunUavController(double now, double dt);
+  // One period of the selected tracker on reference_point_ (sampled at reference time t).
+  struct TrackerOutput {
+    controllers::RpytCommand command;
+    bool saturated = false;
+    bool input_valid = true;
+    controllers::CriticalReason critical = controllers::CriticalReason::kNone;
+  };
+  void UpdateIntegralAction(double dt);
+  TrackerOutput RunAccelerationController();
+  TrackerOutput RunMpcController(double now, double t);
   void AccumulateMetrics();
 
   hw::Autopilot& autopilot_;
@@ -156,7 +190,12 @@ class RobotSystem {
   double body_front_;  // m, body centre to its front face
   hw::JointVector arm_target_ = hw::JointVector::Zero();
 
+  TrackingController tracking_controller_;
   controllers::AccelerationController acceleration_controller_;
+  std::unique_ptr<controllers::MpcQuadrotorController> mpc_controller_;  // made on first use
+  TrackerOutput mpc_output_;     // the last solve's, re-sent until the next solve
+  double next_mpc_solve_ = 0.0;  // s, time of the next MPC solve
+  TrackerUsage tracker_usage_;
   controllers::ControllerStatusMonitor monitor_;
   controllers::ThrustGainEstimator thrust_gain_estimator_;
   controllers::EulerBiasEstimator bias_estimator_;

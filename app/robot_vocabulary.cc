@@ -74,6 +74,16 @@ void AddQuadrotorBehaviours(dsl::Vocabulary& v) {
   v.Add(Make("abort_controllers", kAction,
              "stop every active controller; the autopilot holds position (hover)"));
   v.Add(Make("hold_position", kAction, "hover at the current position with the position loop"));
+  {
+    Parameter name;
+    name.name = "name";
+    name.type = ValueType::kString;
+    name.choices = {"acceleration", "mpc"};
+    v.Add(Make("use_controller", kAction,
+               "track the following references with the acceleration controller (6.1)-(6.6) or "
+               "the DDP MPC (section 6.3.2)",
+               {name}));
+  }
 
   // Guards.
   v.Add(Make("battery_above", kGuard, "battery charge is above a level",

@@ -48,6 +48,17 @@ void PrintSummary(std::ostream& out, const TrialResult& result, std::uint64_t se
   }
   if (result.tracking) {
     const TrackingMetrics& t = *result.tracking;
+    const TrackerUsage& usage = result.trackers;
+    out << "  trackers         ";
+    if (usage.acceleration_periods > 0) {
+      out << "acceleration " << usage.acceleration_periods << " periods";
+      if (usage.mpc_periods > 0) out << ", ";
+    }
+    if (usage.mpc_periods > 0) {
+      out << "mpc " << usage.mpc_periods << " periods, " << usage.mpc_solves << " solves ("
+          << usage.mpc_unconverged_solves << " spent the budget)";
+    }
+    out << "\n";
     out << std::setprecision(1) << "  tracking MAE     x " << 100 * t.mae_x << " cm, y "
         << 100 * t.mae_y << " cm, z " << 100 * t.mae_z << " cm, yaw " << std::setprecision(3)
         << t.mae_yaw << " rad\n";
@@ -81,7 +92,9 @@ int RunCommand(const CommandContext& context) {
       "resume", po::value<std::int64_t>()->implicit_value(0),
       "complete an interrupted campaign (ID, default: the latest) without repeating trials")(
       "max-time", po::value<double>()->default_value(900.0), "simulated seconds per trial")(
-      "trace", "print the trial's trace (single trial)");
+      "controller", po::value<std::string>(),
+      "trajectory tracker: acceleration (6.1)-(6.6) or mpc (DDP, §6.3.2); default acceleration, "
+      "or the resumed campaign's")("trace", "print the trial's trace (single trial)");
   AddEngineOptions(options);
   po::positional_options_description positional;
   positional.add("mission", 1);
@@ -95,6 +108,15 @@ int RunCommand(const CommandContext& context) {
   if (!engine) return kExitUsage;
   const bool default_campaign = values.count("mission") == 0;
   const bool resume = values.count("resume") > 0;
+  std::optional<TrackingController> controller;
+  if (values.count("controller")) {
+    controller = ParseTrackingController(values["controller"].as<std::string>());
+    if (!controller) {
+      context.err << "sortie run: --controller must be acceleration or mpc, got '"
+                  << values["controller"].as<std::string>() << "'\n";
+      return kExitUsage;
+    }
+  }
   int jobs = values["jobs"].as<int>();
   if (jobs < 0 || jobs > 64) {
     context.err << "sortie run: --jobs must be between 0 (one per core) and 64, got " << jobs
@@ -193,6 +215,13 @@ int RunCommand(const CommandContext& context) {
                     << record.mission_path << "; refusing to mix results\n";
         return kExitUsage;
       }
+      const auto recorded = ParseTrackingController(record.controller);
+      if (!recorded || (controller && *controller != *recorded)) {
+        context.err << "sortie run: campaign " << campaign_id << " was run with controller '"
+                    << record.controller << "'; refusing to mix results\n";
+        return kExitUsage;
+      }
+      controller = recorded;
     } else {
       CampaignSpec spec;
       spec.mission_name = setup.model->name;
@@ -204,7 +233,8 @@ int RunCommand(const CommandContext& context) {
       spec.seed = seed;
       spec.trial_count = trials > 0 ? trials : 1;
       spec.engine = EngineKindName(*engine);
-      spec.controller = "acceleration";
+      spec.controller =
+          TrackingControllerName(controller.value_or(TrackingController::kAcceleration));
       campaign_id = database->CreateCampaign(spec);
     }
   } catch (const TrialDatabaseError& error) {
@@ -212,6 +242,7 @@ int RunCommand(const CommandContext& context) {
     return kExitUsage;
   }
 
+  setup.robot.tracking_controller = controller.value_or(TrackingController::kAcceleration);
   const TrialFunction trial = [&setup](int, std::uint64_t trial_seed) {
     return RunTrial(setup, trial_seed);
   };

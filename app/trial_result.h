@@ -83,6 +83,17 @@ struct TrackingMetrics {
   friend bool operator==(const TrackingMetrics&, const TrackingMetrics&) = default;
 };
 
+// Control periods each trajectory tracker flew in a trial (a mission may switch trackers with
+// use_controller), and how the MPC's fixed-budget solves ended.
+struct TrackerUsage {
+  std::int64_t acceleration_periods = 0;
+  std::int64_t mpc_periods = 0;
+  std::int64_t mpc_solves = 0;
+  std::int64_t mpc_unconverged_solves = 0;  // budget spent before convergence (plan still used)
+
+  friend bool operator==(const TrackerUsage&, const TrackerUsage&) = default;
+};
+
 struct TrialResult {
   TrialOutcome outcome = TrialOutcome::kFailure;
   std::string failure_mode;    // "" iff outcome == kSuccess; else a failure_mode:: id (or other)
@@ -97,6 +108,7 @@ struct TrialResult {
   // Not stored in the trial database (trace and picks say the same to a reader):
   std::string final_state;                   // the engine's state when the trial ended
   std::vector<std::string> faults_injected;  // "<fault name>: <detail>" per fault that started
+  TrackerUsage trackers;                     // which trajectory trackers flew, how often
 
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };

@@ -170,6 +170,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
     }
   }
   result.tracking = robot.tracking_metrics();
+  result.trackers = robot.tracker_usage();
   result.final_state = engine->state_name();
   for (const hw::sim::FaultRecord& fault : hardware.faults().Log()) {
     if (fault.started) {

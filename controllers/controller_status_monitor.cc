@@ -20,6 +20,11 @@ void ControllerStatusMonitor::Deactivate() {
   status_ = ControllerStatus::kInactive;
 }
 
+void ControllerStatusMonitor::ReportCritical(CriticalReason reason) {
+  if (status_ == ControllerStatus::kInactive) return;
+  MakeCritical(reason == CriticalReason::kNone ? CriticalReason::kDiverging : reason);
+}
+
 void ControllerStatusMonitor::MakeCritical(CriticalReason reason) {
   status_ = ControllerStatus::kCritical;
   reason_ = reason;

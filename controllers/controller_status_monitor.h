@@ -38,6 +38,8 @@ class ControllerStatusMonitor {
   ControllerStatus Update(double dt, const QuadrotorState& state, const ReferencePoint& reference,
                           bool reference_finished, bool saturated, bool input_valid = true);
 
+  // A failure the controller found itself (e.g. the MPC's solve diverged): critical now, latched.
+  void ReportCritical(CriticalReason reason);
   ControllerStatus status() const { return status_; }
   CriticalReason critical_reason() const { return reason_; }
   // Errors of the last valid Update.

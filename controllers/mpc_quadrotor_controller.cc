@@ -75,6 +75,14 @@ bool MpcQuadrotorController::set_thrust_gain(double thrust_gain) {
   return true;
 }
 
+bool MpcQuadrotorController::set_external_acceleration(const Eigen::Vector3d& acceleration) {
+  if (!acceleration.allFinite()) return false;
+  MpcQuadrotorParameters parameters = model_.parameters();
+  parameters.external_acceleration = acceleration;
+  model_.set_parameters(parameters);
+  return true;
+}
+
 bool MpcQuadrotorController::set_attitude_bias(const Eigen::Vector2d& roll_pitch_bias) {
   if (!roll_pitch_bias.allFinite()) return false;
   attitude_bias_ = roll_pitch_bias;

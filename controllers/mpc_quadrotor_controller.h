@@ -85,6 +85,9 @@ class MpcQuadrotorController {
   double thrust_gain() const { return model_.parameters().thrust_gain; }
   // (δ_φ, δ_θ) of (6.11), added to the commanded roll and pitch; false if non-finite.
   bool set_attitude_bias(const Eigen::Vector2d& roll_pitch_bias);
+  // a_e of (4.1), an estimated external acceleration in W (m/s^2) the predictions include, e.g.
+  // from an integral of the tracking error; false (keeps the old value) if non-finite.
+  bool set_external_acceleration(const Eigen::Vector3d& acceleration);
 
   const MpcQuadrotorControllerConfig& config() const { return config_; }
   const MpcQuadrotorModel& model() const { return model_; }

@@ -531,6 +531,17 @@ class Checker {
           return type_error(literal.kind == ast::Literal::Kind::kBoolean ? "a boolean"
                                                                          : "a number");
         }
+        if (!parameter.choices.empty() &&
+            std::find(parameter.choices.begin(), parameter.choices.end(), literal.text) ==
+                parameter.choices.end()) {
+          std::string allowed;
+          for (const std::string& choice : parameter.choices) {
+            allowed += (allowed.empty() ? "\"" : ", \"") + choice + "\"";
+          }
+          Error("E031", file, literal.position, what + " cannot be \"" + literal.text + "\"",
+                "expected one of " + allowed);
+          return std::nullopt;
+        }
         return Value::String(literal.text);
       case ValueType::kInteger:
         if (literal.kind != ast::Literal::Kind::kNumber) {

@@ -73,6 +73,7 @@ struct Parameter {
   ValueType type = ValueType::kNumber;
   Dimension dimension = Dimension::kNone;
   std::optional<Value> default_value;  // behaviours only; events have no defaults
+  std::vector<std::string> choices;    // a string parameter's allowed values (empty: any)
 };
 
 // A call of an action, guard or internal action, with its checked arguments.

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "app/run_support.h"
@@ -70,6 +72,57 @@ TEST(PickPlaceTrial, FaultFreeTrialPlacesEveryPackageInItsOwnSlot) {
   ASSERT_TRUE(result.tracking.has_value());
   EXPECT_LT(result.tracking->mae_x, 0.05);
   EXPECT_LT(result.tracking->mae_z, 0.05);
+}
+
+// --- The MPC tracker (§6.3.2) in the loop.
+
+TEST(PickPlaceTrial, MpcTrackerPlacesEveryPackageInItsOwnSlot) {
+  auto loaded = Load();
+  ASSERT_TRUE(loaded);
+  loaded->setup.robot.tracking_controller = TrackingController::kMpc;
+  const TrialResult result = RunTrial(loaded->setup, 1);
+  EXPECT_EQ(result.outcome, TrialOutcome::kSuccess) << Summary(result);
+  EXPECT_EQ(result.packages_placed, result.packages_total);
+  for (const PickRecord& pick : result.picks) EXPECT_TRUE(pick.success) << pick.object_marker;
+  // Every trajectory period was the MPC's, one solve per h = 0.02 s (two 100 Hz periods).
+  EXPECT_EQ(result.trackers.acceleration_periods, 0);
+  EXPECT_GT(result.trackers.mpc_solves, 1000);
+  EXPECT_NEAR(static_cast<double>(result.trackers.mpc_periods) /
+                  static_cast<double>(result.trackers.mpc_solves),
+              2.0, 0.1);
+  ASSERT_TRUE(result.tracking.has_value());
+  EXPECT_LT(result.tracking->mae_x, 0.03);
+  EXPECT_LT(result.tracking->mae_y, 0.03);
+  EXPECT_LT(result.tracking->mae_z, 0.03);
+  EXPECT_LT(result.tracking->mae_yaw, 0.02);
+}
+
+TEST(PickPlaceTrial, AMissionSelectsTheMpcWithUseController) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / "sortie_use_controller";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "pick_place_mpc.mission").string();
+  std::ofstream(path) << "mission pick_place_mpc\nrobot uav_arm\nworld \"" << kMissions
+                      << "worlds/warehouse.toml\"\ntick 50 Hz\nimport \"" << kMissions
+                      << "pick_place.mission\"\ninitial Landed\n"
+                      << "extend state TakingOff {\n  entry use_controller(\"mpc\")\n}\n";
+  LoadedRun run;
+  std::ostringstream err;
+  ASSERT_TRUE(LoadRun(path, "", "", err, &run)) << err.str();
+  TrialSetup setup;
+  setup.model = &*run.check.result.model;
+  setup.vocabulary = &*run.check.vocabulary;
+  setup.world = run.world;
+  setup.octree = run.octree;
+  setup.operator_script = DefaultOperatorScript(*setup.model);
+  setup.max_sim_time = 30.0;  // up to the first pick: enough to see who flies
+  const TrialResult result = RunTrial(setup, 1);
+  EXPECT_EQ(result.trackers.acceleration_periods, 0) << Summary(result);
+  EXPECT_GT(result.trackers.mpc_solves, 100) << Summary(result);
+  EXPECT_TRUE(std::any_of(result.trace.begin(), result.trace.end(), [](const auto& record) {
+    return record.kind == dsl::TraceRecord::Kind::kNote && record.event == "use_controller" &&
+           record.detail == "mpc";
+  })) << Summary(result);
 }
 
 // --- Faults (Table 6.4), manual override, low battery, determinism.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/trial_database.h"
 
 namespace sortie::app {
 namespace {
@@ -89,7 +90,32 @@ TEST_F(RunCommandTest, BadJobsAndTrialsAreUsageErrors) {
   EXPECT_EQ(RunCli({kMission, "--jobs", "65", "--db", Db()}).code, kExitUsage);
   EXPECT_EQ(RunCli({kMission, "--trials", "0", "--db", Db()}).code, kExitUsage);
   EXPECT_EQ(RunCli({kMission, "--engine", "warp", "--db", Db()}).code, kExitUsage);
+  const CliResult controller = RunCli({kMission, "--controller", "pid", "--db", Db()});
+  EXPECT_EQ(controller.code, kExitUsage);
+  EXPECT_NE(controller.err.find("--controller must be acceleration or mpc, got 'pid'"),
+            std::string::npos)
+      << controller.err;
   EXPECT_FALSE(fs::exists(Db()));
+}
+
+TEST_F(RunCommandTest, TheMpcFliesWhenAskedAndTheCampaignRecordsIt) {
+  // Two seconds after take-off: long enough for the MPC to fly the climb-out references.
+  const CliResult r = RunCli({kMission, "--controller", "mpc", "--max-time", "8", "--db", Db()});
+  EXPECT_EQ(r.code, kExitFailure) << r.out << r.err;  // a trial cut short is not a success
+  EXPECT_NE(r.out.find("trackers         mpc "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("acceleration"), std::string::npos) << r.out;
+  {
+    TrialDatabase::Options options;
+    options.mode = TrialDatabase::Mode::kReadOnly;
+    const TrialDatabase database(Db(), options);
+    EXPECT_EQ(database.ReadCampaign(1).controller, "mpc");
+  }
+
+  // Resuming it with the other tracker would mix two controllers in one campaign.
+  const CliResult resume =
+      RunCli({kMission, "--resume", "1", "--controller", "acceleration", "--db", Db()});
+  EXPECT_EQ(resume.code, kExitUsage);
+  EXPECT_NE(resume.err.find("was run with controller 'mpc'"), std::string::npos) << resume.err;
 }
 
 TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {

@@ -202,6 +202,39 @@ A --Go--> A [ready] / strat
             "  hint: did you mean 'start'?\n");
 }
 
+TEST(Checker, AStringParameterWithChoicesAcceptsOnlyThem) {
+  Vocabulary vocabulary = TestVocabulary();
+  Parameter gear{"gear", ValueType::kString, Dimension::kNone, std::nullopt, {"low", "high"}};
+  vocabulary.Add({"use_gear", BehaviourKind::kAction, {gear}, "select a gear", false});
+  const auto check = [&](std::string_view text) {
+    return CheckMissionText(text, "m.mission", vocabulary, InMemoryImportResolver({}));
+  };
+  const CheckResult good = check(R"(mission gears
+initial A
+operator event Go
+state A { entry use_gear("high") }
+final state B
+A --Go--> B / use_gear(gear: "low")
+)");
+  for (const auto& d : good.diagnostics) ADD_FAILURE() << FormatDiagnostic(d);
+  ASSERT_TRUE(good.ok());
+  EXPECT_EQ(good.model->states[0].entry[0].arguments[0], Value::String("high"));
+
+  const CheckResult bad = check(R"(mission gears
+initial A
+operator event Go
+state A { entry use_gear("reverse") }
+final state B
+A --Go--> B
+)");
+  ASSERT_EQ(bad.diagnostics.size(), 1u);
+  EXPECT_EQ(FormatDiagnostic(bad.diagnostics[0]),
+            "m.mission:4:26: error[E031]: parameter 'gear' of 'use_gear' cannot be \"reverse\"\n"
+            "  4 | state A { entry use_gear(\"reverse\") }\n"
+            "    |                          ^~~~~~~~~\n"
+            "  hint: expected one of \"low\", \"high\"\n");
+}
+
 TEST(Checker, WarningsAloneStillGiveAModel) {
   const CheckResult result = Check(R"(mission warn
 initial A

@@ -43,7 +43,7 @@ TEST(Interpreter, FollowsTheDispatchTableOrderNotTheRowOrder) {
 
 TEST(CheckEventArguments, AcceptsAnIntegerForAPlainNumberParameter) {
   ModelBuilder b("m");
-  b.Event("Speed", {Parameter{"factor", ValueType::kNumber, Dimension::kNone, std::nullopt}});
+  b.Event("Speed", {Parameter{"factor", ValueType::kNumber, Dimension::kNone, std::nullopt, {}}});
   b.State("A");
   const MissionModel model = b.Build();
   const std::vector<Value> integer = {Value::Integer(2)};

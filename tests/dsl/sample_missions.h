@@ -9,7 +9,7 @@
 namespace sortie::dsl::testing {
 
 inline Parameter Param(const std::string& name, Dimension dimension) {
-  return Parameter{name, ValueType::kNumber, dimension, std::nullopt};
+  return Parameter{name, ValueType::kNumber, dimension, std::nullopt, {}};
 }
 
 inline std::vector<Parameter> PositionYawParameters() {
@@ -52,7 +52,8 @@ inline MissionModel PickPlaceModel() {
   b.Event("Takeoff").Event("Land").Event("PositionYaw", PositionYawParameters());
   b.Event("Completed")
       .Event("Abort")
-      .Event("ObjectId", {Parameter{"id", ValueType::kInteger, Dimension::kNone, std::nullopt}});
+      .Event("ObjectId",
+             {Parameter{"id", ValueType::kInteger, Dimension::kNone, std::nullopt, {}}});
   b.Event("Reset").Event("ManualOverride").Event("Hold").Event("Dropped").Event("Finish");
   b.State("Landed");
   b.State("TakingOff").While("altitude_above", "Completed").Timeout(15.0, "Abort");

@@ -9,11 +9,11 @@ namespace sortie::dsl::testing {
 inline Vocabulary TestVocabulary() {
   const auto number = [](std::string name, Dimension dimension,
                          std::optional<Value> default_value = std::nullopt) {
-    return Parameter{std::move(name), ValueType::kNumber, dimension, std::move(default_value)};
+    return Parameter{std::move(name), ValueType::kNumber, dimension, std::move(default_value), {}};
   };
   const auto typed = [](std::string name, ValueType type,
                         std::optional<Value> default_value = std::nullopt) {
-    return Parameter{std::move(name), type, Dimension::kNone, std::move(default_value)};
+    return Parameter{std::move(name), type, Dimension::kNone, std::move(default_value), {}};
   };
   Vocabulary v;
   v.Add({"start", BehaviourKind::kAction, {}, "start the task", true});

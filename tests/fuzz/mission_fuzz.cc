@@ -14,13 +14,14 @@ namespace {
 sortie::dsl::Vocabulary MakeVocabulary() {
   using namespace sortie::dsl;
   Vocabulary v;
-  const auto length = Parameter{"distance", ValueType::kNumber, Dimension::kLength, std::nullopt};
-  const auto speed = Parameter{"speed", ValueType::kNumber, Dimension::kSpeed,
-                               Value::Number(1.0, Dimension::kSpeed)};
-  const auto ratio = Parameter{"level", ValueType::kNumber, Dimension::kRatio, std::nullopt};
-  const auto time =
-      Parameter{"for", ValueType::kNumber, Dimension::kTime, Value::Number(1.0, Dimension::kTime)};
-  const auto id = Parameter{"id", ValueType::kInteger, Dimension::kNone, std::nullopt};
+  const auto length =
+      Parameter{"distance", ValueType::kNumber, Dimension::kLength, std::nullopt, {}};
+  const auto speed = Parameter{
+      "speed", ValueType::kNumber, Dimension::kSpeed, Value::Number(1.0, Dimension::kSpeed), {}};
+  const auto ratio = Parameter{"level", ValueType::kNumber, Dimension::kRatio, std::nullopt, {}};
+  const auto time = Parameter{
+      "for", ValueType::kNumber, Dimension::kTime, Value::Number(1.0, Dimension::kTime), {}};
+  const auto id = Parameter{"id", ValueType::kInteger, Dimension::kNone, std::nullopt, {}};
   v.Add({"start", BehaviourKind::kAction, {}, "", true});
   v.Add({"stop", BehaviourKind::kAction, {}, "", false});
   v.Add({"move", BehaviourKind::kAction, {length, speed}, "", true});

@@ -6,20 +6,11 @@
 #include <cstdlib>
 
 #include "dsl/parser.h"
+#include "dsl/text.h"
 
 namespace sortie::dsl {
 
 namespace {
-
-std::string_view Trim(std::string_view text) {
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) {
-    text.remove_prefix(1);
-  }
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
 
 bool IsName(std::string_view text) {
   if (text.empty() || std::isdigit(static_cast<unsigned char>(text[0]))) return false;
@@ -58,7 +49,7 @@ std::optional<double> ParseDuration(std::string_view text, std::string* error) {
 }  // namespace
 
 std::optional<Value> ParseLiteral(std::string_view text, std::string* error) {
-  text = Trim(text);
+  text = TrimSpaces(text);
   if (text == "true" || text == "false") return Value::Boolean(text == "true");
   if (text.size() >= 2 && text.front() == '"' && text.back() == '"') {
     return Value::String(std::string(text.substr(1, text.size() - 2)));
@@ -81,7 +72,7 @@ std::optional<Value> ParseLiteral(std::string_view text, std::string* error) {
              std::string(text) + "'";
     return std::nullopt;
   }
-  const std::string_view unit = Trim(text.substr(end));
+  const std::string_view unit = TrimSpaces(text.substr(end));
   if (unit.empty()) {
     if (is_integer) return Value::Integer(std::strtoll(number_text.c_str(), nullptr, 10));
     return Value::Number(number);
@@ -95,10 +86,10 @@ std::optional<Value> ParseLiteral(std::string_view text, std::string* error) {
 }
 
 std::optional<EventCall> ParseEventCall(std::string_view text, std::string* error) {
-  text = Trim(text);
+  text = TrimSpaces(text);
   EventCall call;
   const std::size_t paren = text.find('(');
-  call.name = std::string(Trim(text.substr(0, paren)));
+  call.name = std::string(TrimSpaces(text.substr(0, paren)));
   if (!IsName(call.name)) {
     *error = "expected an event name, got '" + std::string(text) + "'";
     return std::nullopt;
@@ -108,16 +99,16 @@ std::optional<EventCall> ParseEventCall(std::string_view text, std::string* erro
     *error = "missing ')' after the arguments of " + call.name;
     return std::nullopt;
   }
-  const std::string_view inside = Trim(text.substr(paren + 1, text.size() - paren - 2));
+  const std::string_view inside = TrimSpaces(text.substr(paren + 1, text.size() - paren - 2));
   if (inside.empty()) return call;
   for (std::string_view part : SplitArguments(inside)) {
     const std::size_t colon = part.find(':');
     if (colon == std::string_view::npos) {
-      *error = "argument '" + std::string(Trim(part)) + "' of " + call.name +
+      *error = "argument '" + std::string(TrimSpaces(part)) + "' of " + call.name +
                " needs a name: write 'name: value'";
       return std::nullopt;
     }
-    const std::string name(Trim(part.substr(0, colon)));
+    const std::string name(TrimSpaces(part.substr(0, colon)));
     if (!IsName(name)) {
       *error = "bad argument name '" + name + "' in " + call.name;
       return std::nullopt;
@@ -198,7 +189,7 @@ std::optional<EventScript> ParseEventScript(std::string_view text, const std::st
         break;
       }
     }
-    line = Trim(line);
+    line = TrimSpaces(line);
     if (line.empty()) {
       if (end == text.size()) break;
       continue;
@@ -213,11 +204,11 @@ std::optional<EventScript> ParseEventScript(std::string_view text, const std::st
     std::string_view rest = line;
     if (rest.starts_with("once ")) {
       entry.once = true;
-      rest = Trim(rest.substr(5));
+      rest = TrimSpaces(rest.substr(5));
     }
     if (rest.starts_with("at ")) {
       if (entry.once) return fail("'once' applies to 'on enter' lines only");
-      rest = Trim(rest.substr(3));
+      rest = TrimSpaces(rest.substr(3));
       // The duration ends where the event name starts: after its unit word.
       const std::size_t space1 = rest.find(' ');
       const std::size_t space2 =
@@ -227,17 +218,17 @@ std::optional<EventScript> ParseEventScript(std::string_view text, const std::st
       if (!time) return fail(reason);
       entry.trigger = ScriptEntry::Trigger::kAt;
       entry.time = *time;
-      rest = Trim(rest.substr(space2));
+      rest = TrimSpaces(rest.substr(space2));
     } else if (rest.starts_with("on enter ")) {
-      rest = Trim(rest.substr(9));
+      rest = TrimSpaces(rest.substr(9));
       const std::size_t space = rest.find(' ');
       if (space == std::string_view::npos) return fail("expected 'on enter STATE EVENT'");
       entry.trigger = ScriptEntry::Trigger::kOnEnter;
       entry.state = std::string(rest.substr(0, space));
       if (!IsName(entry.state)) return fail("expected a state name after 'on enter'");
-      rest = Trim(rest.substr(space));
+      rest = TrimSpaces(rest.substr(space));
       if (rest.starts_with("after ")) {
-        rest = Trim(rest.substr(6));
+        rest = TrimSpaces(rest.substr(6));
         const std::size_t space1 = rest.find(' ');
         const std::size_t space2 =
             space1 == std::string_view::npos ? space1 : rest.find(' ', space1 + 1);
@@ -245,7 +236,7 @@ std::optional<EventScript> ParseEventScript(std::string_view text, const std::st
         const auto delay = ParseDuration(rest.substr(0, space2), &reason);
         if (!delay) return fail(reason);
         entry.delay = *delay;
-        rest = Trim(rest.substr(space2));
+        rest = TrimSpaces(rest.substr(space2));
       }
     } else {
       return fail("expected 'at TIME EVENT' or 'on enter STATE EVENT', got '" + std::string(line) +

@@ -5,22 +5,13 @@
 #include <sstream>
 
 #include "dsl/scenario_host.h"
+#include "dsl/text.h"
 #include "dsl/text_trace_sink.h"
 #include "dsl/vector_trace_sink.h"
 
 namespace sortie::dsl {
 
 namespace {
-
-std::string_view Trim(std::string_view text) {
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) {
-    text.remove_prefix(1);
-  }
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
 
 std::vector<std::string> Words(std::string_view text) {
   std::vector<std::string> words;
@@ -35,9 +26,9 @@ bool ParseArrow(std::string_view text, std::string* from, std::string* event, st
   const std::size_t tail = text.find("--");
   const std::size_t head = text.find("-->", tail == std::string_view::npos ? 0 : tail + 2);
   if (tail == std::string_view::npos || head == std::string_view::npos) return false;
-  *from = std::string(Trim(text.substr(0, tail)));
-  *event = std::string(Trim(text.substr(tail + 2, head - tail - 2)));
-  *to = std::string(Trim(text.substr(head + 3)));
+  *from = std::string(TrimSpaces(text.substr(0, tail)));
+  *event = std::string(TrimSpaces(text.substr(tail + 2, head - tail - 2)));
+  *to = std::string(TrimSpaces(text.substr(head + 3)));
   return !from->empty() && !event->empty() && !to->empty();
 }
 
@@ -61,7 +52,7 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
         break;
       }
     }
-    line = Trim(line);
+    line = TrimSpaces(line);
     if (line.empty()) continue;
     auto fail = [&](const std::string& reason) -> std::optional<Scenario> {
       *error = file + ":" + std::to_string(line_number) + ": " + reason;
@@ -81,8 +72,8 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
     if (verb == "guard" || verb == "internal") {
       const std::size_t equals = line.find('=');
       if (equals == std::string_view::npos) return fail("expected '" + verb + " NAME = OUTCOME'");
-      step.name = std::string(Trim(line.substr(verb.size(), equals - verb.size())));
-      std::string_view outcome = Trim(line.substr(equals + 1));
+      step.name = std::string(TrimSpaces(line.substr(verb.size(), equals - verb.size())));
+      std::string_view outcome = TrimSpaces(line.substr(equals + 1));
       if (verb == "guard") {
         step.kind = ScenarioStep::Kind::kGuard;
         if (outcome != "pass" && outcome != "fail") return fail("guard outcome is pass or fail");
@@ -90,7 +81,7 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
       } else {
         step.kind = ScenarioStep::Kind::kInternal;
         const std::size_t paren = outcome.find('(');
-        const std::string_view mode = Trim(outcome.substr(0, paren));
+        const std::string_view mode = TrimSpaces(outcome.substr(0, paren));
         if (mode == "idle")
           step.firing = 0;
         else if (mode == "fire")
@@ -107,7 +98,7 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
       }
     } else if (verb == "post") {
       step.kind = ScenarioStep::Kind::kPost;
-      auto call = ParseEventCall(Trim(line.substr(4)), &reason);
+      auto call = ParseEventCall(TrimSpaces(line.substr(4)), &reason);
       if (!call) return fail(reason);
       step.call = std::move(*call);
     } else if (verb == "tick") {
@@ -117,7 +108,7 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
       if (step.count <= 0) return fail("tick count must be a positive integer");
     } else if (verb == "advance") {
       step.kind = ScenarioStep::Kind::kAdvance;
-      const auto value = ParseLiteral(Trim(line.substr(7)), &reason);
+      const auto value = ParseLiteral(TrimSpaces(line.substr(7)), &reason);
       if (!value) return fail(reason);
       if (value->dimension != Dimension::kTime || value->number < 0) {
         return fail("advance takes a duration such as '2 s'");
@@ -126,7 +117,7 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
     } else if (verb == "expect") {
       if (words.size() < 2) return fail("expect what? (state, fired, rejected, ...)");
       const std::string& what = words[1];
-      const std::string_view rest = Trim(line.substr(line.find(what) + what.size()));
+      const std::string_view rest = TrimSpaces(line.substr(line.find(what) + what.size()));
       if (what == "state") {
         step.kind = ScenarioStep::Kind::kExpectState;
         if (words.size() != 3) return fail("expected 'expect state STATE'");
@@ -146,7 +137,7 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
         step.name = words[4];
         const std::size_t because = rest.find("because");
         if (because != std::string_view::npos) {
-          std::string_view quoted = Trim(rest.substr(because + 7));
+          std::string_view quoted = TrimSpaces(rest.substr(because + 7));
           if (quoted.size() < 2 || quoted.front() != '"' || quoted.back() != '"') {
             return fail("because takes a \"quoted\" text");
           }

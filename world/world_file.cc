@@ -12,6 +12,7 @@
 
 #include "world/check.h"
 #include "world/octree_builder.h"
+#include "world/toml_support.h"
 
 namespace sortie::world {
 namespace {
@@ -27,28 +28,9 @@ std::string FormatWhat(const std::filesystem::path& file, const std::string& key
   return out.str();
 }
 
-std::string TypeName(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a float";
-    case toml::node_type::boolean:
-      return "a boolean";
-    default:
-      return "a date/time";
-  }
-}
-
 std::string Describe(const toml::node& node) {
   std::ostringstream out;
-  out << TypeName(node);
+  out << TomlTypeName(node);
   if (node.is_value()) {
     out << " (";
     if (node.is_string()) {

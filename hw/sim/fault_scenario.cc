@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hw/sim/random_stream.h"
+#include "world/toml_support.h"
 
 namespace sortie::hw::sim {
 namespace {
@@ -105,7 +106,7 @@ class Reader {
       return value->get();
     }
     if (const auto* value = node.as_integer()) return static_cast<double>(value->get());
-    Fail(node, key, "expected a number, found " + TypeName(node));
+    Fail(node, key, "expected a number, found " + world::TomlTypeName(node));
   }
 
   double FiniteAtLeast(const toml::node& node, const std::string& key, double minimum,
@@ -139,7 +140,7 @@ class Reader {
 
   std::string String(const toml::node& node, const std::string& key) const {
     if (const auto* value = node.as_string()) return value->get();
-    Fail(node, key, "expected a string, found " + TypeName(node));
+    Fail(node, key, "expected a string, found " + world::TomlTypeName(node));
   }
 
   int Integer(const toml::node& node, const std::string& key) const {
@@ -150,14 +151,15 @@ class Reader {
       }
       return static_cast<int>(v);
     }
-    Fail(node, key, "expected an integer, found " + TypeName(node));
+    Fail(node, key, "expected an integer, found " + world::TomlTypeName(node));
   }
 
   const toml::array& ArrayOf(const toml::node& node, const std::string& key,
                              std::size_t size) const {
     const auto* array = node.as_array();
     if (array == nullptr) {
-      Fail(node, key, "expected an array of " + std::to_string(size) + ", found " + TypeName(node));
+      Fail(node, key,
+           "expected an array of " + std::to_string(size) + ", found " + world::TomlTypeName(node));
     }
     if (array->size() != size) {
       Fail(
@@ -187,31 +189,6 @@ class Reader {
     std::ostringstream out;
     out << value;
     return out.str();
-  }
-
-  static std::string TypeName(const toml::node& node) {
-    switch (node.type()) {
-      case toml::node_type::table:
-        return "a table";
-      case toml::node_type::array:
-        return "an array";
-      case toml::node_type::string:
-        return "a string";
-      case toml::node_type::integer:
-        return "an integer";
-      case toml::node_type::floating_point:
-        return "a float";
-      case toml::node_type::boolean:
-        return "a boolean";
-      case toml::node_type::date:
-        return "a date";
-      case toml::node_type::time:
-        return "a time";
-      case toml::node_type::date_time:
-        return "a date-time";
-      default:
-        return "nothing";
-    }
   }
 
   const std::string& file() const { return file_; }
@@ -308,7 +285,8 @@ void ReadSpecific(const Reader& reader, const toml::node& node, const std::strin
 FaultSpec ReadFault(const Reader& reader, const toml::node& node, const std::string& key,
                     FaultKind kind) {
   const auto* table = node.as_table();
-  if (table == nullptr) reader.Fail(node, key, "expected a table, found " + Reader::TypeName(node));
+  if (table == nullptr)
+    reader.Fail(node, key, "expected a table, found " + world::TomlTypeName(node));
   FaultSpec spec;
   spec.kind = kind;
   spec.key = key;

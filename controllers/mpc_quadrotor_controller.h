@@ -35,8 +35,8 @@ struct MpcQuadrotorControllerConfig {
   int horizon = 100;        // N; the thesis's framework runs N = 100 at h = 0.02 s (§4.1.4.4)
   double time_step = 0.02;  // h, s; also the expected control period
   // One DDP iteration per tick on the shifted warm start (a real-time-iteration scheme): in the
-  // simulated pick-and-place a second iteration changes the tracking errors by < 0.1 mm and costs
-  // ~30 % more CPU.
+  // simulated pick-and-place a second iteration left the per-axis errors unchanged at 1 mm (seeds
+  // 1-3) and cost ~30 % more CPU.
   int iterations_per_tick = 1;
   bool stagewise_newton = false;  // add the dynamics' second-order terms (§3.3.4)
 

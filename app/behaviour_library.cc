@@ -96,6 +96,7 @@ struct BehaviourLibrary::Handlers {
         {"battery_below", nullptr, nullptr, &B::BatteryBelow},
         {"controller_converged", nullptr, nullptr, &B::ControllerConverged},
         {"controller_critical", nullptr, nullptr, &B::ControllerCritical},
+        {"mpc_solver", nullptr, nullptr, &B::MpcSolver},
         {"mocap_lost", nullptr, nullptr, &B::MocapLost},
         {"landed", nullptr, nullptr, &B::Landed},
         {"tracking_lost", nullptr, nullptr, &B::TrackingLost},
@@ -622,6 +623,16 @@ bool BehaviourLibrary::ControllerCritical(const dsl::BehaviourCall&, double, Arg
     Note("controller_critical", std::string(controllers::ToString(robot_.uav_critical_reason())));
   }
   return critical;
+}
+
+bool BehaviourLibrary::MpcSolver(const dsl::BehaviourCall& call, double now, Arguments&) {
+  const auto status = robot_.mpc_solver_status();
+  std::string name = status ? std::string(controllers::ToString(*status)) : "";
+  std::replace(name.begin(), name.end(), ' ', '_');  // "budget spent" -> "budget_spent"
+  const bool held =
+      HeldFor(call, status && name == call.arguments.at(0).text, Number(call, 1), now);
+  if (held) Note("mpc_solver", name);
+  return held;
 }
 
 bool BehaviourLibrary::MocapLost(const dsl::BehaviourCall& call, double now, Arguments&) {

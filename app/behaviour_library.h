@@ -125,6 +125,7 @@ class BehaviourLibrary final : public dsl::BehaviourHost {
   bool BatteryBelow(const dsl::BehaviourCall& call, double now, Arguments& raised);
   bool ControllerConverged(const dsl::BehaviourCall& call, double now, Arguments& raised);
   bool ControllerCritical(const dsl::BehaviourCall& call, double now, Arguments& raised);
+  bool MpcSolver(const dsl::BehaviourCall& call, double now, Arguments& raised);
   bool MocapLost(const dsl::BehaviourCall& call, double now, Arguments& raised);
   bool Landed(const dsl::BehaviourCall& call, double now, Arguments& raised);
   bool TrackingLost(const dsl::BehaviourCall& call, double now, Arguments& raised);

@@ -127,6 +127,7 @@ bool RobotSystem::StartController(std::unique_ptr<controllers::ReferenceTrajecto
   monitor_.Activate();
   acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
   if (mpc_controller_) mpc_controller_->Reset();  // a new reference: no stale warm start
+  mpc_status_.reset();
   next_mpc_solve_ = now;
   return true;
 }
@@ -173,6 +174,13 @@ void RobotSystem::AbortUav() {
   uav_mode_ = UavMode::kAutopilot;
   last_thrust_command_ = 0.0;
   autopilot_.Hover();
+}
+
+std::optional<controllers::DdpStatus> RobotSystem::mpc_solver_status() const {
+  if (uav_mode_ == UavMode::kAutopilot || tracking_controller_ != TrackingController::kMpc) {
+    return std::nullopt;
+  }
+  return mpc_status_;
 }
 
 controllers::ControllerStatus RobotSystem::uav_status() const {
@@ -224,6 +232,7 @@ RobotSystem::TrackerOutput RobotSystem::RunMpcController(double now, double t) {
   mpc_controller_->set_external_acceleration(-integral_acceleration_);
   const controllers::MpcQuadrotorControllerOutput output =
       mpc_controller_->Compute(vehicle_, *active_.trajectory, t);
+  mpc_status_ = output.solver.status;
   ++tracker_usage_.mpc_solves;
   if (output.solver.status != controllers::DdpStatus::kConverged) {
     ++tracker_usage_.mpc_unconverged_solves;

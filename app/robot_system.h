@@ -131,6 +131,8 @@ class RobotSystem {
   // Control periods per tracker and the MPC's solves so far (the MPC's budget is fixed: a solve
   // that spends it without converging still sends its improved plan).
   const TrackerUsage& tracker_usage() const { return tracker_usage_; }
+  // How the MPC's last solve for the active reference ended; nullopt unless the MPC is flying one.
+  std::optional<controllers::DdpStatus> mpc_solver_status() const;
   controllers::ControllerStatus uav_status() const;
   controllers::CriticalReason uav_critical_reason() const { return monitor_.critical_reason(); }
   double position_error() const { return monitor_.position_error(); }
@@ -193,8 +195,9 @@ class RobotSystem {
   TrackingController tracking_controller_;
   controllers::AccelerationController acceleration_controller_;
   std::unique_ptr<controllers::MpcQuadrotorController> mpc_controller_;  // made on first use
-  TrackerOutput mpc_output_;     // the last solve's, re-sent until the next solve
-  double next_mpc_solve_ = 0.0;  // s, time of the next MPC solve
+  TrackerOutput mpc_output_;  // the last solve's, re-sent until the next solve
+  std::optional<controllers::DdpStatus> mpc_status_;  // of the last solve on the active reference
+  double next_mpc_solve_ = 0.0;                       // s, time of the next MPC solve
   TrackerUsage tracker_usage_;
   controllers::ControllerStatusMonitor monitor_;
   controllers::ThrustGainEstimator thrust_gain_estimator_;

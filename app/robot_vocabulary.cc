@@ -107,6 +107,16 @@ void AddQuadrotorBehaviours(dsl::Vocabulary& v) {
               Quantity("yaw_tolerance", kAngle, 5.0 * std::numbers::pi / 180.0)}));
   v.Add(Make("controller_critical", kInternal,
              "the active controller reports a critical status (diverging, saturated, no input)"));
+  {
+    Parameter status;
+    status.name = "status";
+    status.type = ValueType::kString;
+    status.choices = {"converged", "budget_spent", "diverged", "invalid_input"};
+    v.Add(Make("mpc_solver", kInternal,
+               "the MPC flies the reference and its solves have ended with this status for a "
+               "duration",
+               {status, Quantity("for", kTime, 0.0)}));
+  }
   v.Add(Make("mocap_lost", kInternal, "no motion-capture pose for a duration",
              {Quantity("for", kTime, 0.3)}));
   v.Add(Make("landed", kInternal, "on the ground: low height and no vertical speed",

@@ -97,7 +97,7 @@ TEST(PickPlaceTrial, MpcTrackerPlacesEveryPackageInItsOwnSlot) {
   EXPECT_LT(result.tracking->mae_yaw, 0.02);
 }
 
-TEST(PickPlaceTrial, AMissionSelectsTheMpcWithUseController) {
+TEST(PickPlaceTrial, AMissionSelectsTheMpcAndReadsItsSolverStatus) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / "sortie_use_controller";
   std::filesystem::create_directories(dir);
@@ -105,7 +105,11 @@ TEST(PickPlaceTrial, AMissionSelectsTheMpcWithUseController) {
   std::ofstream(path) << "mission pick_place_mpc\nrobot uav_arm\nworld \"" << kMissions
                       << "worlds/warehouse.toml\"\ntick 50 Hz\nimport \"" << kMissions
                       << "pick_place.mission\"\ninitial Landed\n"
-                      << "extend state TakingOff {\n  entry use_controller(\"mpc\")\n}\n";
+                      << "extend state TakingOff {\n  entry use_controller(\"mpc\")\n}\n"
+                      // With one iteration per tick every solve spends its budget: the mission
+                      // reads that and gives up, as it would on "diverged".
+                      << "extend state WaitingForPackage {\n"
+                      << "  while mpc_solver(\"budget_spent\", for: 0.2 s) => NoneLeft\n}\n";
   LoadedRun run;
   std::ostringstream err;
   ASSERT_TRUE(LoadRun(path, "", "", err, &run)) << err.str();
@@ -115,10 +119,14 @@ TEST(PickPlaceTrial, AMissionSelectsTheMpcWithUseController) {
   setup.world = run.world;
   setup.octree = run.octree;
   setup.operator_script = DefaultOperatorScript(*setup.model);
-  setup.max_sim_time = 30.0;  // up to the first pick: enough to see who flies
+  setup.max_sim_time = 60.0;
   const TrialResult result = RunTrial(setup, 1);
   EXPECT_EQ(result.trackers.acceleration_periods, 0) << Summary(result);
-  EXPECT_GT(result.trackers.mpc_solves, 100) << Summary(result);
+  EXPECT_GE(result.trackers.mpc_solves, 10) << Summary(result);
+  EXPECT_TRUE(std::any_of(result.trace.begin(), result.trace.end(), [](const auto& record) {
+    return record.kind == dsl::TraceRecord::Kind::kInternalAction && record.event == "NoneLeft" &&
+           record.from == "WaitingForPackage";
+  })) << Summary(result);
   EXPECT_TRUE(std::any_of(result.trace.begin(), result.trace.end(), [](const auto& record) {
     return record.kind == dsl::TraceRecord::Kind::kNote && record.event == "use_controller" &&
            record.detail == "mpc";

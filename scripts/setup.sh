@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libbullet-dev libfcl-dev liboctomap-dev libtomlplusplus-dev
   libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
+  coinor-libipopt-dev  # tests/peer: the Ipopt peer of the DDP MPC (optional at build time)
   graphviz
 )
 

@@ -14,6 +14,22 @@ endforeach()
 
 sortie_test(layering_tests SOURCES layering/layering_test.cc layering/include_rules.cc DEPS)
 
+# The Ipopt direct-multiple-shooting peer of the DDP MPC (issue 10): test and benchmark code only,
+# never part of a sortie_* library or the sortie executable. Without Ipopt (pkg-config `ipopt`,
+# Debian coinor-libipopt-dev) neither peer_tests nor the Ipopt benchmark is built.
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+endif()
+if(TARGET PkgConfig::IPOPT)
+  add_library(peer_ipopt_support STATIC peer/ipopt_multiple_shooting.cc peer/mpc_peer_problems.cc)
+  sortie_target_flags(peer_ipopt_support)
+  target_link_libraries(peer_ipopt_support PUBLIC sortie_controllers PkgConfig::IPOPT)
+  sortie_test(peer_tests SOURCES peer/ipopt_agreement_test.cc DEPS peer_ipopt_support)
+else()
+  message(STATUS "Ipopt not found (pkg-config ipopt): skipping peer_tests and the Ipopt benchmark")
+endif()
+
 if(SORTIE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -241,16 +241,14 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
     qx_.noalias() += a.transpose() * vx_;
     qu_ = lu_;
     qu_.noalias() += b.transpose() * vx_;
-    // The stage matrices are small (n ~ 15-21, m ~ 4-6): coefficient-based products beat Eigen's
-    // blocked GEMM, whose packing dominates at these sizes.
-    vxx_a_.noalias() = vxx_.lazyProduct(a);
-    vxx_b_.noalias() = vxx_.lazyProduct(b);
+    vxx_a_.noalias() = vxx_ * a;
+    vxx_b_.noalias() = vxx_ * b;
     qxx_ = lxx_;
-    qxx_.noalias() += a.transpose().lazyProduct(vxx_a_);
+    qxx_.noalias() += a.transpose() * vxx_a_;
     quu_ = luu_;
-    quu_.noalias() += b.transpose().lazyProduct(vxx_b_);
+    quu_.noalias() += b.transpose() * vxx_b_;
     qux_ = lux_;
-    qux_.noalias() += b.transpose().lazyProduct(vxx_a_);
+    qux_.noalias() += b.transpose() * vxx_a_;
 
     // Stagewise Newton: the curvature of the dynamics weighted by V_x of the next stage.
     if (second_order &&
@@ -296,11 +294,11 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
     vx_.noalias() += k_fb.transpose() * du_;
     vx_.noalias() += qux_.transpose() * k_ff;
 
-    quu_k_.noalias() = quu_.lazyProduct(k_fb);
+    quu_k_.noalias() = quu_ * k_fb;
     quu_k_ += qux_;
     vxx_ = qxx_;
-    vxx_.noalias() += k_fb.transpose().lazyProduct(quu_k_);
-    vxx_.noalias() += qux_.transpose().lazyProduct(k_fb);
+    vxx_.noalias() += k_fb.transpose() * quu_k_;
+    vxx_.noalias() += qux_.transpose() * k_fb;
     // Symmetrise in place: V_xx = (V_xx + V_xx') / 2 without an aliasing temporary.
     for (int i = 0; i < state_dim_; ++i) {
       for (int j = i + 1; j < state_dim_; ++j) {

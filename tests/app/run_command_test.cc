@@ -116,6 +116,17 @@ TEST_F(RunCommandTest, TheMpcFliesWhenAskedAndTheCampaignRecordsIt) {
       RunCli({kMission, "--resume", "1", "--controller", "acceleration", "--db", Db()});
   EXPECT_EQ(resume.code, kExitUsage);
   EXPECT_NE(resume.err.find("was run with controller 'mpc'"), std::string::npos) << resume.err;
+
+  // The Figure 6.10 comparison: the same seed with the acceleration controller, side by side.
+  EXPECT_EQ(RunCli({kMission, "--max-time", "8", "--db", Db()}).code, kExitFailure);
+  const std::string db = Db();
+  const std::vector<const char*> argv = {"sortie", "stats",     db.c_str(), "--campaign",
+                                         "1",      "--compare", "2"};
+  std::ostringstream out, err;
+  EXPECT_EQ(Main(static_cast<int>(argv.size()), argv.data(), out, err), kExitOk) << err.str();
+  EXPECT_NE(out.str().find("campaign 1 (mpc)   campaign 2 (acceleration)"), std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("Mean absolute error z"), std::string::npos) << out.str();
 }
 
 TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {

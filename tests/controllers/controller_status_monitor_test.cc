@@ -17,6 +17,23 @@ TEST(ControllerStatusMonitor, InactiveUntilActivated) {
   EXPECT_EQ(monitor.status(), ControllerStatus::kActive);
 }
 
+TEST(ControllerStatusMonitor, AFailureTheControllerReportsIsCriticalAndLatches) {
+  ControllerStatusMonitor monitor;
+  monitor.ReportCritical(CriticalReason::kDiverging);  // nothing to report on while inactive
+  EXPECT_EQ(monitor.status(), ControllerStatus::kInactive);
+  monitor.Activate();
+  monitor.ReportCritical(CriticalReason::kNone);  // an unnamed failure counts as diverging
+  EXPECT_EQ(monitor.status(), ControllerStatus::kCritical);
+  EXPECT_EQ(monitor.critical_reason(), CriticalReason::kDiverging);
+  // Perfect tracking afterwards does not clear it; a new reference does.
+  EXPECT_EQ(monitor.Update(kDt, QuadrotorState{}, ReferencePoint{}, true, false),
+            ControllerStatus::kCritical);
+  monitor.Activate();
+  EXPECT_EQ(monitor.status(), ControllerStatus::kActive);
+  monitor.ReportCritical(CriticalReason::kNonFiniteInput);
+  EXPECT_EQ(monitor.critical_reason(), CriticalReason::kNonFiniteInput);
+}
+
 TEST(ControllerStatusMonitor, ConvergesOnlyAfterTheReferenceEndsAndTheSettleTime) {
   ControllerStatusMonitorConfig config;
   config.settle_time = 0.1;

@@ -38,6 +38,9 @@ int ListBehaviours(const CommandContext& context, const std::string& robot) {
     for (std::size_t i = 0; i < signature.parameters.size(); ++i) {
       const dsl::Parameter& parameter = signature.parameters[i];
       context.out << (i > 0 ? ", " : "") << parameter.name;
+      for (std::size_t c = 0; c < parameter.choices.size(); ++c) {
+        context.out << (c == 0 ? ": " : " | ") << '"' << parameter.choices[c] << '"';
+      }
       if (parameter.default_value)
         context.out << " = " << dsl::FormatValue(*parameter.default_value);
     }

@@ -103,6 +103,23 @@ TEST(CheckCommand, ListBehavioursShowsSignatures) {
   EXPECT_NE(run.out.find("action\tpoke_grasp(amplitude = 0.05 m, period = 2 s)"), std::string::npos)
       << run.out;
   EXPECT_NE(run.out.find("internal\ttracking_lost(for = 0.5 s)"), std::string::npos);
+  EXPECT_NE(run.out.find("action\tuse_controller(name: \"acceleration\" | \"mpc\")"),
+            std::string::npos)
+      << run.out;
+}
+
+TEST(CheckCommand, AControllerTheRobotDoesNotHaveIsAnErrorWithTheChoices) {
+  const CommandRun run =
+      Check({WriteTemp("pid.mission",
+                       "mission p\nrobot uav_arm\ninitial A\noperator event Go\nstate A { entry "
+                       "use_controller(\"pid\") }\nfinal state B\nA --Go--> B\n")});
+  EXPECT_EQ(run.code, kExitFailure);
+  EXPECT_NE(run.err.find("pid.mission:5:32: error[E031]: parameter 'name' of 'use_controller' "
+                         "cannot be \"pid\""),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("hint: expected one of \"acceleration\", \"mpc\""), std::string::npos)
+      << run.err;
 }
 
 TEST(RobotVocabulary, ArmRobotExtendsTheQuadrotor) {

@@ -380,5 +380,16 @@ TEST(PickPlaceTrial, SameSeedGivesTheSameResult) {
   EXPECT_TRUE(first == second) << Summary(first) << "---\n" << Summary(second);
 }
 
+TEST(PickPlaceTrial, SameSeedGivesTheSameResultWithTheMpc) {
+  auto loaded = Load();
+  ASSERT_TRUE(loaded);
+  loaded->setup.robot.tracking_controller = TrackingController::kMpc;
+  loaded->setup.max_sim_time = 25.0;  // through the first pick: servo, poke, engage
+  const TrialResult first = RunTrial(loaded->setup, 3);
+  const TrialResult second = RunTrial(loaded->setup, 3);
+  EXPECT_GT(first.trackers.mpc_solves, 500);
+  EXPECT_TRUE(first == second) << Summary(first) << "---\n" << Summary(second);
+}
+
 }  // namespace
 }  // namespace sortie::app

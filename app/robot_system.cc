@@ -60,6 +60,7 @@ RobotSystem::RobotSystem(hw::Autopilot& autopilot, hw::Arm& arm, hw::Gripper& gr
       arm_geometry_(ArmGeometryOf(robot)),
       body_front_(robot.body_half_extents.x()),
       tracking_controller_(config.tracking_controller),
+      flying_controller_(config.tracking_controller),
       acceleration_controller_(config.acceleration),
       monitor_(config.status),
       thrust_gain_estimator_(config.thrust_gain),
@@ -126,6 +127,7 @@ bool RobotSystem::StartController(std::unique_ptr<controllers::ReferenceTrajecto
   servo_ = nullptr;
   monitor_.Activate();
   acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
+  flying_controller_ = tracking_controller_;      // a tracker switch takes effect here
   if (mpc_controller_) mpc_controller_->Reset();  // a new reference: no stale warm start
   mpc_status_.reset();
   next_mpc_solve_ = now;
@@ -177,7 +179,7 @@ void RobotSystem::AbortUav() {
 }
 
 std::optional<controllers::DdpStatus> RobotSystem::mpc_solver_status() const {
-  if (uav_mode_ == UavMode::kAutopilot || tracking_controller_ != TrackingController::kMpc) {
+  if (uav_mode_ == UavMode::kAutopilot || flying_controller_ != TrackingController::kMpc) {
     return std::nullopt;
   }
   return mpc_status_;
@@ -246,7 +248,7 @@ void RobotSystem::RunUavController(double now, double dt) {
   reference_point_ = active_.trajectory->Evaluate(t);
   const bool finished = active_.trajectory->Finished(t);
   UpdateIntegralAction(dt);
-  const bool mpc = tracking_controller_ == TrackingController::kMpc;
+  const bool mpc = flying_controller_ == TrackingController::kMpc;
   ++(mpc ? tracker_usage_.mpc_periods : tracker_usage_.acceleration_periods);
   const TrackerOutput output = mpc ? RunMpcController(now, t) : RunAccelerationController();
   last_saturated_ = output.saturated;

@@ -125,7 +125,8 @@ class RobotSystem {
   // Stops the active controller and lets the autopilot hold position (hover).
   void AbortUav();
   UavMode uav_mode() const { return uav_mode_; }
-  // Which tracker flies the references; a change takes effect with the next reference.
+  // Which tracker flies the references; a change takes effect with the next reference (FlyTo,
+  // Track, ServoToMarker), never in the middle of one.
   void set_tracking_controller(TrackingController controller);
   TrackingController tracking_controller() const { return tracking_controller_; }
   // Control periods per tracker and the MPC's solves so far (the MPC's budget is fixed: a solve
@@ -192,7 +193,8 @@ class RobotSystem {
   double body_front_;  // m, body centre to its front face
   hw::JointVector arm_target_ = hw::JointVector::Zero();
 
-  TrackingController tracking_controller_;
+  TrackingController tracking_controller_;  // selected: flies the next reference
+  TrackingController flying_controller_;    // flies the active reference
   controllers::AccelerationController acceleration_controller_;
   std::unique_ptr<controllers::MpcQuadrotorController> mpc_controller_;  // made on first use
   TrackerOutput mpc_output_;  // the last solve's, re-sent until the next solve

@@ -197,10 +197,8 @@ void ExpectSafeFailure(const TrialResult& result, std::string_view fault, std::s
 }
 
 TEST(PickPlaceTrial, ObjectMisplacedOnShelfEndsSafely) {
-  // Pushed 35 cm: off its slot (40 x 45 cm footprint); the shipped 12 cm stays inside it.
-  auto loaded = LoadWithScenario(
-      "[faults.object_misplaced_on_shelf]\n"
-      "offset_m = 0.35\n");
+  // The shipped file pushes it 35 cm: off its slot (40 x 45 cm footprint).
+  auto loaded = LoadWithFile("object_misplaced_on_shelf.toml");
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   ExpectSafeFailure(result, "object_misplaced_on_shelf", failure_mode::kObjectMisplaced);
@@ -294,11 +292,7 @@ TEST(PickPlaceTrial, GripperSwitchFailingForOnePickIsRetriedAndSucceeds) {
 }
 
 TEST(PickPlaceTrial, ObjectMovedOutOfWorkspaceEndsSafely) {
-  auto loaded = LoadWithScenario(
-      "[faults.object_out_of_workspace]\n"
-      "window = [1.0, inf]\n"
-      "object = \"package_2\"\n"
-      "distance_m = 3.5\n");
+  auto loaded = LoadWithFile("object_out_of_workspace.toml");  // package 2, 3.5 m away
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   ExpectSafeFailure(result, "object_out_of_workspace", failure_mode::kObjectOutOfWorkspace);

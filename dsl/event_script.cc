@@ -138,20 +138,16 @@ std::string ResolveEventCall(const MissionModel& model, const EventCall& call, i
       return declared.name + " is missing argument '" + parameter.name + "'";
     }
     Value value = it->second;
-    // A plain number for a dimensionless parameter, and an integer literal for a number.
+    // An integer literal for a dimensionless number parameter is that number.
     if (parameter.type == ValueType::kNumber && value.type == ValueType::kInteger &&
         parameter.dimension == Dimension::kNone) {
       value = Value::Number(value.number);
     }
-    if (value.type != parameter.type) {
-      return declared.name + " argument '" + parameter.name + "' must be " +
-             TypePhrase(parameter.type) + ", got " + TypePhrase(value.type);
-    }
-    if (parameter.type == ValueType::kNumber && value.dimension != parameter.dimension) {
-      return declared.name + " argument '" + parameter.name + "' must be " +
-             DimensionPhrase(parameter.dimension) + ", got " + DimensionPhrase(value.dimension);
-    }
     ordered.push_back(std::move(value));
+  }
+  // Types and dimensions: the engine's own check, so a script and a posted event agree.
+  if (std::string mismatch = CheckEventArguments(model, index, ordered); !mismatch.empty()) {
+    return mismatch;
   }
   *event = index;
   *arguments = std::move(ordered);

@@ -292,7 +292,11 @@ TEST(PickPlaceTrial, GripperSwitchFailingForOnePickIsRetriedAndSucceeds) {
 }
 
 TEST(PickPlaceTrial, ObjectMovedOutOfWorkspaceEndsSafely) {
-  auto loaded = LoadWithFile("object_out_of_workspace.toml");  // package 2, 3.5 m away
+  auto loaded = LoadWithScenario(
+      "[faults.object_out_of_workspace]\n"
+      "window = [1.0, inf]\n"
+      "object = \"package_2\"\n"
+      "distance_m = 3.5\n");
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   ExpectSafeFailure(result, "object_out_of_workspace", failure_mode::kObjectOutOfWorkspace);

@@ -222,7 +222,8 @@ std::optional<int> BehaviourLibrary::ClosestVisiblePackage() const {
     if (placed_markers_.count(package.marker_id) > 0) continue;
     if (held_marker_ && *held_marker_ == package.marker_id) continue;
     const auto pose = robot_.MarkerInWorld(package.marker_id);
-    if (!pose) continue;
+    // Out of the pick area is out of the workspace (Table 6.4): not a package to pick.
+    if (!pose || !world_.InPickArea(pose->translation())) continue;
     const double distance = (pose->translation() - robot_.vehicle().position).norm();
     if (distance < best_distance) {
       best_distance = distance;

@@ -416,8 +416,8 @@ bool InsideRoom(const Room& room, const Eigen::Vector3d& point) {
 
 WorldDescription ReadWorld(const Reader& reader, const toml::table& root) {
   reader.CheckKeys(root, "",
-                   {"name", "gravity", "room", "start", "robot", "objects", "slots", "packages",
-                    "markers", "octomap"});
+                   {"name", "gravity", "room", "pick_area", "start", "robot", "objects", "slots",
+                    "packages", "markers", "octomap"});
   WorldDescription world;
   world.source = reader.file();
   world.name = reader.String(root, "", "name", reader.file().stem().string());
@@ -433,6 +433,18 @@ WorldDescription ReadWorld(const Reader& reader, const toml::table& root) {
     }
     world.room.walls = reader.Bool(room, "room", "walls", true);
     world.room.wall_thickness = reader.Double(room, "room", "wall_thickness", 0.1, 0.01, 1.0, "m");
+  }
+  if (const toml::node* node = root.get("pick_area")) {
+    const toml::table& area = reader.Table(*node, "pick_area");
+    reader.CheckKeys(area, "pick_area", {"min", "max"});
+    PickArea pick_area;
+    pick_area.min = reader.Vector<3>(area, "pick_area", "min", world.room.min);
+    pick_area.max = reader.Vector<3>(area, "pick_area", "max", world.room.max);
+    if ((pick_area.max.array() <= pick_area.min.array()).any()) {
+      reader.Fail("pick_area.max", "expected pick_area.max > pick_area.min on every axis",
+                  area.get("max"));
+    }
+    world.pick_area = pick_area;
   }
   if (const toml::node* node = root.get("robot")) {
     ReadRobot(reader, reader.Table(*node, "robot"), world.robot);
@@ -503,6 +515,11 @@ WorldDescription ReadWorld(const Reader& reader, const toml::table& root) {
     }
     if (!InsideRoom(world.room, package.pose.translation())) {
       reader.Fail(path + ".position", "expected a position inside the room",
+                  packages[i]->get("position"));
+    }
+    if (!world.InPickArea(package.pose.translation())) {
+      reader.Fail(path + ".position",
+                  "expected a position inside pick_area (the robot would never look for it)",
                   packages[i]->get("position"));
     }
   }

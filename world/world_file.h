@@ -52,6 +52,17 @@ struct Room {
   double wall_thickness = 0.1;  // m
 };
 
+// Where packages are picked from (`[pick_area]`): an axis-aligned box, e.g. the packaging table
+// and the space just above it. The robot looks for packages to pick only inside it, so a package
+// knocked or moved out of it is "out of the workspace" (Table 6.4). Absent: the whole room.
+struct PickArea {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+  bool Contains(const Eigen::Vector3d& point) const {
+    return (point.array() >= min.array()).all() && (point.array() <= max.array()).all();
+  }
+};
+
 // A static piece of the environment (table, shelf board, wall, pillar, obstacle).
 struct StaticObject {
   std::string name;
@@ -110,6 +121,7 @@ struct WorldDescription {
   std::filesystem::path source;  // the world file; empty for worlds built in code
   std::string name;
   Room room;
+  std::optional<PickArea> pick_area;
   std::vector<StaticObject> statics;  // explicit objects; see AllStaticObjects()
   std::vector<Slot> slots;
   std::vector<Package> packages;
@@ -124,6 +136,10 @@ struct WorldDescription {
   std::vector<StaticObject> AllStaticObjects() const;
   const Slot* FindSlot(int id) const;  // nullptr when absent
   const Package* FindPackageByMarker(int marker_id) const;
+  // Inside pick_area (true everywhere when the world has none).
+  bool InPickArea(const Eigen::Vector3d& point) const {
+    return !pick_area || pick_area->Contains(point);
+  }
 };
 
 // Parses a world file. Throws WorldFileError on a missing or unreadable file, a TOML syntax error,

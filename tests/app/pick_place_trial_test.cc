@@ -304,6 +304,17 @@ TEST(PickPlaceTrial, ObjectMovedOutOfWorkspaceEndsSafely) {
   EXPECT_EQ(PickOf(result, 2), nullptr) << Faults(result);
 }
 
+TEST(PickPlaceTrial, APackageMovedOffThePickAreaIsNotLookedForEvenWhenInView) {
+  // Seed 1 moves package 1 onto the floor 1.9 m from the table, still in the camera's view: only
+  // packages inside the world's pick_area are picked, so it is left alone.
+  auto loaded = LoadWithFile("object_out_of_workspace.toml");
+  ASSERT_TRUE(loaded);
+  const TrialResult result = RunTrial(loaded->setup, 1);
+  ExpectSafeFailure(result, "object_out_of_workspace", failure_mode::kObjectOutOfWorkspace);
+  EXPECT_EQ(result.packages_placed, result.packages_total - 1) << Faults(result);
+  EXPECT_EQ(PickOf(result, 1), nullptr) << Faults(result);
+}
+
 TEST(PickPlaceTrial, CameraStoppingMidPickEndsSafely) {
   // The camera stops during the first pick (the grip starts at ~10 s) and never comes back.
   auto loaded = LoadWithScenario(

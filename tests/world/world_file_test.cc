@@ -93,6 +93,7 @@ TEST(WorldFileTest, ShippedClutteredWorldLoadsItsOctomapRelativeToTheWorldFile) 
 TEST(WorldFileTest, MinimalWorldParsesWithDefaults) {
   const WorldDescription world = ParseWorldFile(kMinimal, "worlds/test.toml");
   EXPECT_EQ(world.packages.at(0).plate_face, BoxFace::kMinusX);
+  EXPECT_TRUE(world.InPickArea(Eigen::Vector3d(5.0, 5.0, 5.0)));  // no pick_area: everywhere
   EXPECT_DOUBLE_EQ(world.packages.at(0).plate_size, 0.06);
   EXPECT_DOUBLE_EQ(world.slots.at(0).footprint.x(), 0.3);
   EXPECT_TRUE(world.room.walls);
@@ -136,6 +137,26 @@ TEST(WorldFileTest, DestinationSlotMustExist) {
       ErrorFor(Replace(kMinimal, "destination_slot = 7", "destination_slot = 8"));
   EXPECT_EQ(error.key(), "packages[0].destination_slot");
   EXPECT_THAT(error.message(), HasSubstr("found 8 (no such slot)"));
+}
+
+TEST(WorldFileTest, PickAreaIsOptionalAndHoldsEveryPackage) {
+  EXPECT_FALSE(ParseWorldFile(kMinimal, "worlds/test.toml").pick_area.has_value());
+  const std::string with_area = Replace(kMinimal, "[start]",
+                                        "[pick_area]\nmin = [-0.5, 0.5, 0.0]\nmax = [0.5, 1.5, "
+                                        "0.5]\n[start]");
+  const WorldDescription world = ParseWorldFile(with_area, "worlds/test.toml");
+  ASSERT_TRUE(world.pick_area.has_value());
+  EXPECT_TRUE(world.InPickArea(Eigen::Vector3d(0.0, 1.0, 0.05)));
+  EXPECT_FALSE(world.InPickArea(Eigen::Vector3d(0.0, 2.0, 0.05)));
+
+  const WorldFileError outside =
+      ErrorFor(Replace(with_area, "position = [0.0, 1.0, 0.05]", "position = [0.0, -1.0, 0.05]"));
+  EXPECT_EQ(outside.key(), "packages[0].position");
+  EXPECT_THAT(outside.message(), HasSubstr("expected a position inside pick_area"));
+  const WorldFileError inverted =
+      ErrorFor(Replace(with_area, "max = [0.5, 1.5, 0.5]", "max = [0.5, 0.2, 0.5]"));
+  EXPECT_EQ(inverted.key(), "pick_area.max");
+  EXPECT_EQ(inverted.line(), 8);
 }
 
 TEST(WorldFileTest, DuplicateMarkerIdsAreRejected) {

@@ -236,9 +236,10 @@ RobotSystem::TrackerOutput RobotSystem::RunMpcController(double now, double t) {
       mpc_controller_->Compute(vehicle_, *active_.trajectory, t);
   mpc_status_ = output.solver.status;
   ++tracker_usage_.mpc_solves;
-  if (output.solver.status != controllers::DdpStatus::kConverged) {
-    ++tracker_usage_.mpc_unconverged_solves;
+  if (output.solver.status == controllers::DdpStatus::kConverged) {
+    ++tracker_usage_.mpc_converged_solves;
   }
+  if (output.status == controllers::ControllerStatus::kCritical) ++tracker_usage_.mpc_failed_solves;
   mpc_output_ = {output.command, output.saturated, output.input_valid, output.reason};
   return mpc_output_;
 }

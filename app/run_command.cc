@@ -56,7 +56,7 @@ void PrintSummary(std::ostream& out, const TrialResult& result, std::uint64_t se
     }
     if (usage.mpc_periods > 0) {
       out << "mpc " << usage.mpc_periods << " periods, " << usage.mpc_solves << " solves ("
-          << usage.mpc_unconverged_solves << " spent the budget)";
+          << usage.mpc_converged_solves << " converged, " << usage.mpc_failed_solves << " failed)";
     }
     out << "\n";
     out << std::setprecision(1) << "  tracking MAE     x " << 100 * t.mae_x << " cm, y "

@@ -89,7 +89,8 @@ struct TrackerUsage {
   std::int64_t acceleration_periods = 0;
   std::int64_t mpc_periods = 0;
   std::int64_t mpc_solves = 0;
-  std::int64_t mpc_unconverged_solves = 0;  // budget spent before convergence (plan still used)
+  std::int64_t mpc_converged_solves = 0;  // the rest spent their iteration budget (plan still used)
+  std::int64_t mpc_failed_solves = 0;     // diverged or invalid input: the safe command was sent
 
   friend bool operator==(const TrackerUsage&, const TrackerUsage&) = default;
 };

@@ -87,6 +87,7 @@ TEST(PickPlaceTrial, MpcTrackerPlacesEveryPackageInItsOwnSlot) {
   // Every trajectory period was the MPC's, one solve per h = 0.02 s (two 100 Hz periods).
   EXPECT_EQ(result.trackers.acceleration_periods, 0);
   EXPECT_GT(result.trackers.mpc_solves, 1000);
+  EXPECT_EQ(result.trackers.mpc_failed_solves, 0);  // no solve diverged in a fault-free flight
   EXPECT_NEAR(static_cast<double>(result.trackers.mpc_periods) /
                   static_cast<double>(result.trackers.mpc_solves),
               2.0, 0.1);

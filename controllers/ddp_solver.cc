@@ -93,6 +93,8 @@ DdpSolver::DdpSolver(int state_dim, int control_dim, int horizon, DdpConfig conf
   free_hessian_.setZero(m, m);
   free_rhs_.setZero(m, n);
   llt_ = Eigen::LLT<Eigen::MatrixXd>(m);
+  vxx_a_t_.setZero(n, n);
+  a_nonzeros_.reserve(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
   mu_ = config_.regularization_initial;
 }
 
@@ -241,14 +243,26 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
     qx_.noalias() += a.transpose() * vx_;
     qu_ = lu_;
     qu_.noalias() += b.transpose() * vx_;
-    vxx_a_.noalias() = vxx_ * a;
-    vxx_b_.noalias() = vxx_ * b;
     qxx_ = lxx_;
-    qxx_.noalias() += a.transpose() * vxx_a_;
+    if (CollectNonZeros(a)) {
+      // A is mostly zero for the shipped models (identity plus a few coupling blocks): form
+      // V_xx A and A' (V_xx A) from its non-zeros, about a fifth of the dense products' work.
+      vxx_a_.setZero();
+      for (const NonZero& e : a_nonzeros_) vxx_a_.col(e.col) += e.value * vxx_.col(e.row);
+      // A' (V_xx A) = (V_xx A)' A (V_xx is symmetric): column updates from (V_xx A)'.
+      vxx_a_t_ = vxx_a_.transpose();
+      for (const NonZero& e : a_nonzeros_) qxx_.col(e.col) += e.value * vxx_a_t_.col(e.row);
+    } else {
+      vxx_a_.noalias() = vxx_ * a;
+      qxx_.noalias() += a.transpose() * vxx_a_;
+    }
+    // The products with an m-wide factor are skinny (m = 4-6): coefficient-based evaluation
+    // avoids the blocked GEMM's packing, which dominates at these sizes.
+    vxx_b_.noalias() = vxx_.lazyProduct(b);
     quu_ = luu_;
-    quu_.noalias() += b.transpose() * vxx_b_;
+    quu_.noalias() += b.transpose().lazyProduct(vxx_b_);
     qux_ = lux_;
-    qux_.noalias() += b.transpose() * vxx_a_;
+    qux_.noalias() += b.transpose().lazyProduct(vxx_a_);
 
     // Stagewise Newton: the curvature of the dynamics weighted by V_x of the next stage.
     if (second_order &&
@@ -294,11 +308,11 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
     vx_.noalias() += k_fb.transpose() * du_;
     vx_.noalias() += qux_.transpose() * k_ff;
 
-    quu_k_.noalias() = quu_ * k_fb;
+    quu_k_.noalias() = quu_.lazyProduct(k_fb);
     quu_k_ += qux_;
     vxx_ = qxx_;
-    vxx_.noalias() += k_fb.transpose() * quu_k_;
-    vxx_.noalias() += qux_.transpose() * k_fb;
+    vxx_.noalias() += k_fb.transpose().lazyProduct(quu_k_);
+    vxx_.noalias() += qux_.transpose().lazyProduct(k_fb);
     // Symmetrise in place: V_xx = (V_xx + V_xx') / 2 without an aliasing temporary.
     for (int i = 0; i < state_dim_; ++i) {
       for (int j = i + 1; j < state_dim_; ++j) {
@@ -310,6 +324,18 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
     if (!vx_.allFinite() || !vxx_.allFinite()) return false;
   }
   return true;
+}
+
+bool DdpSolver::CollectNonZeros(const Eigen::MatrixXd& a) {
+  a_nonzeros_.clear();
+  const int n = state_dim_;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      if (a(i, j) != 0.0) a_nonzeros_.push_back({i, j, a(i, j)});
+    }
+  }
+  // Worth it below about a third of the entries (each costs two column/row updates).
+  return 3 * a_nonzeros_.size() < static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
 }
 
 void DdpSolver::IncreaseRegularization() {

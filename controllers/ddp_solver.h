@@ -163,6 +163,9 @@ class DdpSolver {
                   const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd* du,
                   Eigen::Array<bool, Eigen::Dynamic, 1>* free);
   double Rollout(const DdpDynamics& dynamics, const DdpCost& cost);
+  // Lists the non-zero entries of a stage's A into a_nonzeros_; true when they are few enough
+  // for the sparse products of the backward pass.
+  bool CollectNonZeros(const Eigen::MatrixXd& a);
   void IncreaseRegularization();
   void DecreaseRegularization();
 
@@ -196,6 +199,13 @@ class DdpSolver {
   Eigen::Array<bool, Eigen::Dynamic, 1> free_;
   Eigen::MatrixXd free_hessian_, free_rhs_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
+  struct NonZero {
+    int row;
+    int col;
+    double value;
+  };
+  std::vector<NonZero> a_nonzeros_;
+  Eigen::MatrixXd vxx_a_t_;
 };
 
 }  // namespace sortie::controllers

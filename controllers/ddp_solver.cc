@@ -334,7 +334,7 @@ bool DdpSolver::CollectNonZeros(const Eigen::MatrixXd& a) {
       if (a(i, j) != 0.0) a_nonzeros_.push_back({i, j, a(i, j)});
     }
   }
-  // Worth it below about a third of the entries (each costs two column/row updates).
+  // Worth it below about a third of the entries (each non-zero costs two column updates).
   return 3 * a_nonzeros_.size() < static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
 }
 

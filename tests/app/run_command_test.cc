@@ -22,14 +22,17 @@ struct CliResult {
   std::string err;
 };
 
-CliResult RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), {"sortie", "run"});
+// `sortie COMMAND ARGS...` through Main.
+CliResult RunSortie(const std::string& command, std::vector<std::string> args) {
+  args.insert(args.begin(), {"sortie", command});
   std::vector<const char*> argv;
   for (const auto& a : args) argv.push_back(a.c_str());
   std::ostringstream out, err;
   const int code = Main(static_cast<int>(argv.size()), argv.data(), out, err);
   return {code, out.str(), err.str()};
 }
+
+CliResult RunCli(std::vector<std::string> args) { return RunSortie("run", std::move(args)); }
 
 class RunCommandTest : public ::testing::Test {
  protected:
@@ -119,14 +122,11 @@ TEST_F(RunCommandTest, TheMpcFliesWhenAskedAndTheCampaignRecordsIt) {
 
   // The Figure 6.10 comparison: the same seed with the acceleration controller, side by side.
   EXPECT_EQ(RunCli({kMission, "--max-time", "8", "--db", Db()}).code, kExitFailure);
-  const std::string db = Db();
-  const std::vector<const char*> argv = {"sortie", "stats",     db.c_str(), "--campaign",
-                                         "1",      "--compare", "2"};
-  std::ostringstream out, err;
-  EXPECT_EQ(Main(static_cast<int>(argv.size()), argv.data(), out, err), kExitOk) << err.str();
-  EXPECT_NE(out.str().find("campaign 1 (mpc)   campaign 2 (acceleration)"), std::string::npos)
-      << out.str();
-  EXPECT_NE(out.str().find("Mean absolute error z"), std::string::npos) << out.str();
+  const CliResult stats = RunSortie("stats", {Db(), "--campaign", "1", "--compare", "2"});
+  EXPECT_EQ(stats.code, kExitOk) << stats.err;
+  EXPECT_NE(stats.out.find("campaign 1 (mpc)   campaign 2 (acceleration)"), std::string::npos)
+      << stats.out;
+  EXPECT_NE(stats.out.find("Mean absolute error z"), std::string::npos) << stats.out;
 }
 
 TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {

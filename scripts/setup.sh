@@ -12,6 +12,7 @@ packages=(
   nlohmann-json3-dev libssl-dev  # app/trials: JSON read back from the database, SHA-256 (EVP, also MAVLink signing)
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev  # tests/peer: the Ipopt peer of the DDP MPC (optional at build time)
+  libmujoco-dev  # tests/peer/mujoco: the MuJoCo physics peer of world/ (optional at build time)
   libopencv-dev libopencv-contrib-dev  # hw/camera: VideoCapture, calib3d, cv::aruco (~650 MB)
   graphviz
   clang libclang-rt-14-dev  # scripts/sanitize.sh: clang's UBSan build and libFuzzer

@@ -76,3 +76,4 @@ add_test(NAME mavlink_node_conformance
 set_tests_properties(mavlink_node_conformance PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 add_subdirectory(console)  # the live console's tests and Node peers (issue 20)
+add_subdirectory(peer/mujoco)  # issue 22: the MuJoCo physics peer (test and benchmark)

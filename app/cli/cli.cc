@@ -21,6 +21,7 @@ const std::vector<Command>& Commands() {
       {"compile", "generate the Boost.MSM state machine of a mission", &CompileCommand},
       {"test", "run mission unit tests (scenario files) on both engines", &TestCommand},
       {"stats", "success statistics and failure modes from a trial database", &StatsCommand},
+      {"merge", "join the shard databases of one campaign (run --shard K/N)", &MergeCommand},
       {"vehicle", "serve a world's simulation as a PX4-like MAVLink vehicle (UDP, wall clock)",
        &VehicleCommand},
   };

@@ -42,6 +42,7 @@ int CompileCommand(const CommandContext& context);
 int StatsCommand(const CommandContext& context);
 int TestCommand(const CommandContext& context);
 int VehicleCommand(const CommandContext& context);  // issue 18: the simulator as a MAVLink vehicle
+int MergeCommand(const CommandContext& context);    // issue 22: join a campaign's shards
 
 // The whole command line: `sortie [--help|--version] SUBCOMMAND [ARGS...]`.
 int Main(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

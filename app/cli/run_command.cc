@@ -21,6 +21,7 @@
 #include "app/cli/console_watcher.h"
 #include "app/cli/run_support.h"
 #include "app/trials/campaign.h"
+#include "app/trials/campaign_merge.h"
 #include "app/trials/engine_registry.h"
 #include "app/trials/trial_database.h"
 #include "app/trials/trial_runner.h"
@@ -150,7 +151,10 @@ int RunCommand(const CommandContext& context) {
              "docs/console.md)")(
       "realtime", po::value<double>()->implicit_value(1.0),
       "pace the simulated trial against the wall clock, FACTOR times real time (default 1); "
-      "results are unchanged");
+      "results are unchanged")(
+      "shard", po::value<std::string>(),
+      "run only the K-th of N slices of the campaign's trials (K/N, 1 <= K <= N) into its own "
+      "database; join the N databases with `sortie merge` (docs/campaigns.md)");
   AddEngineOptions(options);
   po::positional_options_description positional;
   positional.add("mission", 1);
@@ -189,6 +193,20 @@ int RunCommand(const CommandContext& context) {
     }
   } else if (default_campaign) {
     trials = kDefaultCampaignTrials;
+  }
+  // Issue 22: --shard K/N, checked before anything runs.
+  std::optional<CampaignShard> shard;
+  if (values.count("shard")) {
+    std::string error;
+    shard = ParseCampaignShard(values["shard"].as<std::string>(), &error);
+    if (!shard) {
+      context.err << "sortie run: " << error << "\n";
+      return kExitUsage;
+    }
+    if (trials < 0 && !resume) {
+      context.err << "sortie run: --shard splits a campaign: give --trials N (or --resume)\n";
+      return kExitUsage;
+    }
   }
 
   // --resume finishes a campaign with what it was created with: its mission, world, fault
@@ -381,7 +399,24 @@ int RunCommand(const CommandContext& context) {
         return kExitUsage;
       }
       controller = recorded;
+      // Issue 22: a shard resumes its own slice; another --shard is refused.
+      const std::optional<CampaignShard> recorded_shard = ReadCampaignShard(db_path, campaign_id);
+      if (shard && shard != recorded_shard) {
+        context.err << "sortie run: campaign " << campaign_id << " was run as "
+                    << (recorded_shard ? "shard " + std::to_string(recorded_shard->index) + "/" +
+                                             std::to_string(recorded_shard->count)
+                                       : std::string("a whole campaign"))
+                    << ", not --shard " << values["shard"].as<std::string>()
+                    << "; refusing to mix results\n";
+        return kExitUsage;
+      }
+      shard = recorded_shard;
     } else {
+      if (shard && database->LatestCampaign()) {
+        context.err << "sortie run: " << db_path << " already holds a campaign; a shard goes into "
+                    << "a database of its own (sortie merge takes one campaign per file)\n";
+        return kExitUsage;
+      }
       CampaignSpec spec;
       spec.mission_name = setup.model->name;
       spec.mission_path = mission_path;
@@ -395,9 +430,13 @@ int RunCommand(const CommandContext& context) {
       spec.controller =
           TrackingControllerName(controller.value_or(TrackingController::kAcceleration));
       campaign_id = database->CreateCampaign(spec);
+      if (shard) RecordCampaignShard(db_path, campaign_id, *shard);
     }
   } catch (const TrialDatabaseError& error) {
     context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    return kExitUsage;
+  } catch (const CampaignMergeError& error) {
+    context.err << "sortie run: " << error.what() << "\n";
     return kExitUsage;
   }
 
@@ -440,6 +479,7 @@ int RunCommand(const CommandContext& context) {
   campaign_options.wall_clock = WallSeconds;
   if (isatty(STDOUT_FILENO)) campaign_options.progress = &context.out;
   campaign_options.stop_requested = &stop_requested;
+  campaign_options.shard = shard;
   CampaignReport report;
   {
     const StopOnSignals signals;
@@ -457,10 +497,11 @@ int RunCommand(const CommandContext& context) {
     context.err << "sortie run: " << report.error << "\n";
     return kExitUsage;
   }
-  context.out << "campaign " << campaign_id << " (" << db_path << "): " << report.trials_total
-              << " trials, " << report.trials_run << " run now, " << report.successes
-              << " successful; " << std::fixed << std::setprecision(1) << report.wall_seconds
-              << " s wall\n"
+  context.out << "campaign " << campaign_id << " (" << db_path << "): ";
+  if (shard) context.out << "shard " << shard->index << "/" << shard->count << ", ";
+  context.out << report.trials_total << " trials, " << report.trials_run << " run now, "
+              << report.successes << " successful; " << std::fixed << std::setprecision(1)
+              << report.wall_seconds << " s wall\n"
               << "statistics: sortie stats " << db_path << " --campaign " << campaign_id << "\n";
   return report.successes == report.trials_total ? kExitOk : kExitFailure;
 }

@@ -1,6 +1,7 @@
 #include "app/trials/campaign.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,8 @@
 #include <ostream>
 #include <thread>
 #include <vector>
+
+#include "base/check.h"
 
 namespace sortie::app {
 
@@ -135,6 +138,39 @@ struct CampaignRun {
 
 }  // namespace
 
+std::optional<CampaignShard> ParseCampaignShard(std::string_view text, std::string* error) {
+  constexpr int kMaxShards = 100000;
+  const auto fail = [&](const std::string& why) -> std::optional<CampaignShard> {
+    if (error != nullptr) {
+      *error = "--shard must be K/N with 1 <= K <= N <= " + std::to_string(kMaxShards) + ", got '" +
+               std::string(text) + "'" + (why.empty() ? "" : ": " + why);
+    }
+    return std::nullopt;
+  };
+  const std::size_t slash = text.find('/');
+  if (slash == std::string_view::npos) return fail("no '/'");
+  const auto number = [](std::string_view part, int* value) {
+    const auto [end, status] = std::from_chars(part.data(), part.data() + part.size(), *value);
+    return !part.empty() && status == std::errc() && end == part.data() + part.size();
+  };
+  CampaignShard shard;
+  if (!number(text.substr(0, slash), &shard.index) || !number(text.substr(slash + 1), &shard.count))
+    return fail("K and N are decimal integers");
+  if (shard.count < 1 || shard.count > kMaxShards) return fail("N out of range");
+  if (shard.index < 1 || shard.index > shard.count) return fail("K out of range (K counts from 1)");
+  return shard;
+}
+
+TrialRange ShardTrials(int trial_count, const CampaignShard& shard) {
+  SORTIE_CHECK(
+      shard.count >= 1 && shard.index >= 1 && shard.index <= shard.count && trial_count >= 0,
+      "ShardTrials: bad shard or trial count");
+  const auto bound = [&](int k) {
+    return static_cast<int>(static_cast<std::int64_t>(k) * trial_count / shard.count);
+  };
+  return {bound(shard.index - 1), bound(shard.index)};
+}
+
 std::string FormatProgress(int done, int total, int successes, double rate) {
   char buffer[160];
   const double percent = done > 0 ? 100.0 * successes / done : 0.0;
@@ -155,9 +191,16 @@ CampaignReport RunCampaign(TrialDatabase& database, std::int64_t campaign_id,
   const std::vector<int> finished = database.FinishedTrials(campaign_id);
   const CampaignCounts counts = database.Counts(campaign_id);
 
+  const TrialRange range = options.shard ? ShardTrials(campaign.trial_count, *options.shard)
+                                         : TrialRange{0, campaign.trial_count};
   std::vector<int> pending;
-  for (int index = 0; index < campaign.trial_count; ++index) {
-    if (!std::binary_search(finished.begin(), finished.end(), index)) pending.push_back(index);
+  int finished_in_range = 0;
+  for (int index = range.first; index < range.end; ++index) {
+    if (std::binary_search(finished.begin(), finished.end(), index)) {
+      ++finished_in_range;
+    } else {
+      pending.push_back(index);
+    }
   }
   if (options.max_trials >= 0 && pending.size() > static_cast<std::size_t>(options.max_trials)) {
     pending.resize(static_cast<std::size_t>(options.max_trials));
@@ -166,8 +209,8 @@ CampaignReport RunCampaign(TrialDatabase& database, std::int64_t campaign_id,
   const std::function<double()> clock = options.wall_clock ? options.wall_clock : SteadySeconds;
   CampaignRun run(database, campaign, trial, options, clock, pending);
   run.start_time = clock();
-  run.report.trials_total = campaign.trial_count;
-  run.report.trials_before = static_cast<int>(finished.size());
+  run.report.trials_total = range.end - range.first;
+  run.report.trials_before = finished_in_range;
   run.report.successes = counts.successes;
   run.PrintProgressLocked();
 

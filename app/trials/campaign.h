@@ -20,7 +20,9 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "app/trials/trial_database.h"
 #include "app/trials/trial_result.h"
@@ -31,6 +33,26 @@ namespace sortie::app {
 // between calls (build the simulator, world and engine inside). It may throw: the campaign then
 // stops and reports the message (the trial is not written; --resume retries it).
 using TrialFunction = std::function<TrialResult(int trial_index, std::uint64_t seed)>;
+
+// Issue 22: `--shard K/N`, the K-th (1-based) of N disjoint, contiguous slices of a campaign's
+// trial indices. Slice K holds indices [floor((K-1) T / N), floor(K T / N)) of T trials, so the N
+// slices cover 0..T-1 exactly once and differ in size by at most one. A shard's database holds the
+// whole campaign's record (the same seed range and trial count as a single-machine run) and only
+// its slice's trials; `sortie merge` (app/trials/campaign_merge.h) joins the N databases.
+struct CampaignShard {
+  int index = 1;  // K, 1..count
+  int count = 1;  // N, >= 1
+  friend bool operator==(const CampaignShard&, const CampaignShard&) = default;
+};
+// Parses "K/N" (decimal, 1 <= K <= N <= 100000); on failure returns nothing and says why.
+std::optional<CampaignShard> ParseCampaignShard(std::string_view text, std::string* error);
+// The shard's trial indices [first, end) of a campaign of `trial_count` trials (may be empty when
+// N > T).
+struct TrialRange {
+  int first = 0;
+  int end = 0;
+};
+TrialRange ShardTrials(int trial_count, const CampaignShard& shard);
 
 struct CampaignOptions {
   int jobs = 1;  // worker threads, >= 1 (capped at the number of trials left)
@@ -46,6 +68,9 @@ struct CampaignOptions {
   // Start at most this many trials in this call (< 0: all that are left); the rest stay for a
   // later resume. For tests and for `--limit`-style partial runs.
   int max_trials = -1;
+  // Run only this slice of the campaign's trials (issue 22); the report's totals are then the
+  // slice's. Empty: every trial.
+  std::optional<CampaignShard> shard;
 };
 
 struct CampaignReport {
@@ -57,7 +82,7 @@ struct CampaignReport {
   };
   Status status = Status::kComplete;
   std::string error;
-  int trials_total = 0;       // the campaign's planned trial count
+  int trials_total = 0;       // the campaign's planned trial count (the shard's, with a shard)
   int trials_before = 0;      // already in the database when this call started
   int trials_run = 0;         // run and written by this call
   int successes = 0;          // successes among all written trials of the campaign

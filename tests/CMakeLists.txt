@@ -34,6 +34,11 @@ set_tests_properties(RunSignals.SigintStopsACampaignAndItsResumeEqualsTheUninter
 add_test(NAME RunResume.TakesTheRecordAndRefusesADifferentWorldFaultsOrEngine
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_resume_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+# Issue 22: shards of a real campaign merged equal the campaign run on one machine.
+add_test(NAME Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/merge_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals PROPERTIES TIMEOUT 600)
 add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_exit_codes_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")

@@ -110,6 +110,23 @@ std::string MujocoSceneXml(const world::WorldDescription& world, double time_ste
   return xml.str();
 }
 
+Eigen::Vector3d LevellingTorque(const world::RobotDescription& robot,
+                                const Eigen::Matrix3d& rotation,
+                                const Eigen::Vector3d& angular_velocity) {
+  const double inertia = robot.body_inertia_diagonal.x();
+  const double frequency = 20.0;  // rad/s
+  const Eigen::Vector3d tilt = rotation.col(2).cross(Eigen::Vector3d::UnitZ());
+  return inertia * (frequency * frequency * tilt - 2.0 * frequency * angular_velocity);
+}
+
+void StepLevelled(world::Simulation& sim, const world::RobotDescription& robot, double thrust) {
+  const world::BodyState state = sim.QuadrotorState();
+  const Eigen::Matrix3d rotation = state.pose.linear();
+  const Eigen::Vector3d torque = LevellingTorque(robot, rotation, state.angular_velocity);
+  sim.SetRotorWrench(thrust, rotation.transpose() * torque);
+  sim.Step();
+}
+
 MujocoScene::MujocoScene(const world::WorldDescription& world, double shoulder, double elbow,
                          double time_step)
     : robot_(world.robot), shoulder_target_(shoulder), elbow_target_(elbow) {
@@ -148,11 +165,7 @@ MujocoScene::~MujocoScene() {
   mj_deleteModel(model_);
 }
 
-void MujocoScene::SetThrust(double thrust) {
-  mjtNum* wrench = data_->xfrc_applied + 6 * quadrotor_body_;
-  std::fill(wrench, wrench + 6, 0.0);
-  wrench[2] = thrust;
-}
+void MujocoScene::SetThrust(double thrust) { thrust_ = thrust; }
 
 void MujocoScene::SetJointTargets(double shoulder, double elbow) {
   shoulder_target_ = shoulder;
@@ -166,6 +179,21 @@ void MujocoScene::Step() {
   };
   data_->ctrl[0] = servo(shoulder_target_, data_->qpos[shoulder_qpos_]);
   data_->ctrl[1] = servo(elbow_target_, data_->qpos[elbow_qpos_]);
+  // The wrench of the rotors, world frame, from the state of the last step.
+  const mjtNum* m = data_->xmat + 9 * quadrotor_body_;  // row-major
+  Eigen::Matrix3d rotation;
+  rotation << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+  const int dof = model_->jnt_dofadr[model_->body_jntadr[quadrotor_body_]];
+  // A free joint's angular velocity is in the body frame.
+  const Eigen::Vector3d omega =
+      rotation * Eigen::Vector3d(data_->qvel[dof + 3], data_->qvel[dof + 4], data_->qvel[dof + 5]);
+  const Eigen::Vector3d force = thrust_ * rotation.col(2);
+  const Eigen::Vector3d torque = LevellingTorque(robot_, rotation, omega);
+  mjtNum* wrench = data_->xfrc_applied + 6 * quadrotor_body_;
+  for (int i = 0; i < 3; ++i) {
+    wrench[i] = force[i];
+    wrench[3 + i] = torque[i];
+  }
   mj_step(model_, data_);
 }
 

@@ -19,12 +19,24 @@
 #include <memory>
 #include <string>
 
+#include "world/simulation.h"
 #include "world/world_file.h"
 
 namespace sortie::peer {
 
 // The MJCF of `world`, the arm starting at (shoulder, elbow) rad.
 std::string MujocoSceneXml(const world::WorldDescription& world, double time_step = 1e-3);
+
+// The attitude hold that keeps a hovering quadrotor level in both engines (the arm's weight,
+// off the body's centre, would tip it over within half a second): a PD torque, world frame, N m,
+// from the body's rotation and world-frame angular velocity (natural frequency 20 rad/s, damping
+// ratio 1, for the description's roll/pitch inertia). Yaw is only damped.
+Eigen::Vector3d LevellingTorque(const world::RobotDescription& robot,
+                                const Eigen::Matrix3d& rotation,
+                                const Eigen::Vector3d& angular_velocity);
+
+// One Bullet step of `sim` under `thrust` N and the LevellingTorque, as MujocoScene::Step.
+void StepLevelled(world::Simulation& sim, const world::RobotDescription& robot, double thrust);
 
 // A compiled model and its data; throws std::runtime_error with MuJoCo's message if the model
 // does not compile.
@@ -36,8 +48,8 @@ class MujocoScene {
   MujocoScene(const MujocoScene&) = delete;
   MujocoScene& operator=(const MujocoScene&) = delete;
 
-  // As Simulation::SetRotorWrench with zero torque, for a level body: `thrust` N along world +z
-  // on the quadrotor's centre of mass, held.
+  // As Simulation::SetRotorWrench: `thrust` N along body +z on the quadrotor's centre, held, and
+  // each Step the LevellingTorque.
   void SetThrust(double thrust);
   // As Simulation::SetJointTargets: each joint moves towards its target at most at the robot's
   // joint speed limit (a proportional servo on the velocity actuators, updated every Step).
@@ -61,6 +73,7 @@ class MujocoScene {
   int shoulder_qpos_ = -1, elbow_qpos_ = -1, shoulder_dof_ = -1, elbow_dof_ = -1;
   std::vector<int> package_bodies_;
   double shoulder_target_ = 0.0, elbow_target_ = 0.0;
+  double thrust_ = 0.0;
 };
 
 }  // namespace sortie::peer

@@ -35,12 +35,11 @@ TEST(MujocoScene, PackagesRestAndTheRobotHoversAsInBullet) {
   const world::WorldDescription world = Warehouse();
   ASSERT_FALSE(world.packages.empty());
   world::Simulation bullet(world, {}, 0.3, 0.2);
-  bullet.SetRotorWrench(bullet.RobotMass() * world.gravity, Eigen::Vector3d::Zero());
   bullet.SetJointTargets(0.3, 0.2);
   MujocoScene mujoco(world, 0.3, 0.2);
   mujoco.SetThrust(mujoco.RobotMass() * world.gravity);
   for (int step = 0; step < 2000; ++step) {
-    bullet.Step();
+    StepLevelled(bullet, world.robot, bullet.RobotMass() * world.gravity);
     mujoco.Step();
   }
   EXPECT_NEAR(bullet.RobotMass(), mujoco.RobotMass(), 1e-12);
@@ -52,9 +51,15 @@ TEST(MujocoScene, PackagesRestAndTheRobotHoversAsInBullet) {
               0.01)
         << "package " << i << " moved in MuJoCo";
   }
-  // Weight balanced by thrust: neither engine's quadrotor falls or climbs more than 2 cm.
+  // Weight balanced by thrust, attitude held level by a PD torque: neither engine's quadrotor
+  // falls or climbs more than 2 cm (without the levelling torque, Bullet's tips over and falls).
+  // The PD's steady tilt against the arm's offset weight drifts both about 0.6 m along x in 2 s;
+  // the engines agree on where to within 5 cm (their servo models differ).
   EXPECT_NEAR(bullet.QuadrotorState().pose.translation().z(), 1.2, 0.02);
   EXPECT_NEAR(mujoco.QuadrotorPosition().z(), 1.2, 0.02);
+  EXPECT_LT((bullet.QuadrotorState().pose.translation() - mujoco.QuadrotorPosition()).norm(), 0.05)
+      << "Bullet " << bullet.QuadrotorState().pose.translation().transpose() << ", MuJoCo "
+      << mujoco.QuadrotorPosition().transpose();
 }
 
 }  // namespace

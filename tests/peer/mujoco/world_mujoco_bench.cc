@@ -3,8 +3,10 @@
 // same machine load (issue 22, item 4). Each benchmark is one 1 ms physics step; the
 // real_time_factor counter is simulated seconds per wall second.
 //   Robot:       the quadrotor and arm alone (the world's packages removed), hovering under a
-//                constant thrust equal to its weight, the shoulder moving between 0.3 and 0.5 rad
-//                every 2 s, teleported back to its start every 4 s (BM_WarehouseStep's script).
+//                constant thrust equal to its weight and held level by a PD torque
+//                (LevellingTorque, computed alike for both engines), the shoulder moving between
+//                0.3 and 0.5 rad every 2 s, teleported back to its start every 4 s
+//                (BM_WarehouseStep's script).
 //   Packages:    the same with the world's four packages resting on the table (Bullet lets them
 //                sleep after 2 s, as in a trial; MuJoCo 2.2 has no sleeping).
 #include <benchmark/benchmark.h>
@@ -31,11 +33,11 @@ world::WorldDescription Warehouse(bool packages) {
 void BulletStep(benchmark::State& state, bool packages) {
   const world::WorldDescription world = Warehouse(packages);
   world::Simulation sim(world, {}, 0.3, 0.2);
-  sim.SetRotorWrench(sim.RobotMass() * world.gravity, Eigen::Vector3d::Zero());
+  const double weight = sim.RobotMass() * world.gravity;
   int step = 0;
   for (auto _ : state) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
-    sim.Step();
+    StepLevelled(sim, world.robot, weight);
     ++step;
     if (step % 4000 == 0) sim.SetQuadrotorState({world::MakePose(kStart), {}, {}});
   }

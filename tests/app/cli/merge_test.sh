@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# `sortie run --shard K/N` and `sortie merge` on the real binary, simulator and database (issue
+# 22): three shards of four trials merged equal twelve trials run on one machine — `sortie stats`
+# in every format, bit for bit once the campaign's creation time is masked, and every row of every
+# table but trials.wall_time; bad --shard values, an existing output, a missing shard and a shard
+# of another campaign exit 2 with a message and write nothing.
+# Usage: merge_test.sh SORTIE_BINARY SOURCE_DIR
+set -euo pipefail
+sortie=$1
+source_dir=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+mission=$source_dir/missions/pick_place.mission
+faults=$source_dir/missions/faults/thesis_mix.toml
+run() {  # run DB ARGS...: a 12-trial campaign with the thesis's fault mix, 20 s per trial
+  local db=$1
+  shift
+  local status=0
+  "$sortie" run "$mission" --trials 12 --seed 40 --faults "$faults" --max-time 20 --jobs 2 \
+    --db "$db" "$@" > "$dir/out" 2> "$dir/err" || status=$?
+  [ "$status" -le 1 ] || fail "run $*: exit $status: $(cat "$dir/err")"
+}
+expect_exit_2() {  # expect_exit_2 MESSAGE COMMAND...
+  local message=$1 status=0
+  shift
+  "$@" > "$dir/out" 2> "$dir/err" || status=$?
+  [ "$status" -eq 2 ] || fail "$*: exit $status, expected 2: $(cat "$dir/err")"
+  grep -qF -- "$message" "$dir/err" || fail "$*: no '$message' in: $(cat "$dir/err")"
+}
+stats() { "$sortie" stats "$1" --format "$2" | sed -E 's/(created[": ]+)[0-9TZ:-]+/\1WHEN/'; }
+rows() {  # every table's rows in key order, without the wall times
+  local table
+  for table in $(sqlite3 "$1" "SELECT name FROM sqlite_schema WHERE type = 'table' ORDER BY name"); do
+    echo "== $table"
+    case $table in
+      campaigns) sqlite3 "$1" "SELECT * FROM campaigns" | cut -d'|' -f1,3- ;;
+      trials) sqlite3 "$1" "SELECT * FROM trials ORDER BY 1, 2" | cut -d'|' -f1-9 ;;
+      *) sqlite3 "$1" "SELECT * FROM $table ORDER BY 1, 2, 3" ;;
+    esac
+  done
+}
+
+for bad in 0/3 4/3 3 1/0 x/2; do
+  expect_exit_2 "--shard must be K/N" "$sortie" run "$mission" --trials 4 --shard "$bad" --db "$dir/bad.db"
+done
+[ ! -e "$dir/bad.db" ] || fail "a bad --shard created the database"
+expect_exit_2 "--shard splits a campaign" "$sortie" run "$mission" --shard 1/2 --db "$dir/bad.db"
+
+run "$dir/whole.db"
+for k in 1 2 3; do
+  run "$dir/shard$k.db" --shard "$k/3"
+  [ "$(sqlite3 "$dir/shard$k.db" "SELECT count(*) FROM trials")" -eq 4 ] || fail "shard $k/3: not 4 trials"
+done
+expect_exit_2 "already holds a campaign" "$sortie" run "$mission" --trials 12 --shard 1/3 --db "$dir/shard1.db"
+
+"$sortie" merge "$dir/merged.db" "$dir/shard3.db" "$dir/shard1.db" "$dir/shard2.db" > "$dir/out" ||
+  fail "merge: $(cat "$dir/out")"
+grep -qF "merged 3 shards" "$dir/out" || fail "merge said: $(cat "$dir/out")"
+for format in table json csv; do
+  stats "$dir/whole.db" $format > "$dir/whole.$format"
+  stats "$dir/merged.db" $format > "$dir/merged.$format"
+  cmp -s "$dir/whole.$format" "$dir/merged.$format" ||
+    fail "stats --format $format differ: $(diff "$dir/whole.$format" "$dir/merged.$format")"
+done
+grep -q "12/12 trials" "$dir/merged.table" || fail "merged stats: $(head -3 "$dir/merged.table")"
+rows "$dir/whole.db" > "$dir/whole.rows"
+rows "$dir/merged.db" > "$dir/merged.rows"
+cmp -s "$dir/whole.rows" "$dir/merged.rows" ||
+  fail "rows differ: $(diff "$dir/whole.rows" "$dir/merged.rows" | head -20)"
+
+# Refusals: nothing written, exit 2, a message naming the problem.
+cp "$dir/merged.db" "$dir/merged.copy"
+expect_exit_2 "already exists" "$sortie" merge "$dir/merged.db" "$dir/shard1.db" "$dir/shard2.db" "$dir/shard3.db"
+cmp -s "$dir/merged.db" "$dir/merged.copy" || fail "merge touched an existing output"
+expect_exit_2 "shards not given: 2/3" "$sortie" merge "$dir/m2.db" "$dir/shard1.db" "$dir/shard3.db"
+expect_exit_2 "is in both" "$sortie" merge "$dir/m2.db" "$dir/shard1.db" "$dir/shard2.db" "$dir/shard3.db" "$dir/whole.db"
+run "$dir/msm2.db" --shard 2/3 --engine msm
+expect_exit_2 "campaigns.engine is 'msm', not 'interp'" "$sortie" merge "$dir/m2.db" "$dir/shard1.db" "$dir/msm2.db" "$dir/shard3.db"
+expect_exit_2 "expected OUT.db and at least one IN.db" "$sortie" merge "$dir/m2.db"
+[ ! -e "$dir/m2.db" ] || fail "a refused merge left its output"
+ls -a "$dir" | grep -q merging && fail "a temporary file was left: $(ls -a "$dir")"
+echo "merge_test: passed"

@@ -1,0 +1,258 @@
+// `sortie merge` as a function (issue 22): shards of one campaign merge into a database with the
+// same rows and statistics as the campaign run whole; inputs that do not belong together, a
+// missing or duplicated seed, and an existing output are refused with a message naming the file,
+// and leave no output behind. Trials are FakeTrialForTests (deterministic in the seed); the
+// real simulator's shards are merged in tests/app/cli/merge_test.sh.
+#include "app/trials/campaign_merge.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "app/stats/statistics.h"
+#include "tests/app/database_test_support.h"
+
+namespace sortie::app {
+namespace {
+
+using testing_support::DumpDatabase;
+using testing_support::FakeTrialForTests;
+using testing_support::Sql;
+using testing_support::TempDirectory;
+using testing_support::TestCampaignSpec;
+
+// Runs `spec` into `path`, or only its `shard`, and returns the database's path.
+std::filesystem::path Run(const std::filesystem::path& path, const CampaignSpec& spec,
+                          std::optional<CampaignShard> shard = std::nullopt) {
+  TrialDatabase database(path);
+  const std::int64_t id = database.CreateCampaign(spec);
+  if (shard) RecordCampaignShard(path, id, *shard);
+  CampaignOptions options;
+  options.shard = shard;
+  options.jobs = 2;
+  const CampaignReport report = RunCampaign(database, id, FakeTrialForTests{}, options);
+  EXPECT_EQ(report.status, CampaignReport::Status::kComplete);
+  return path;
+}
+
+std::string StatisticsText(const std::filesystem::path& path, StatisticsFormat format) {
+  TrialDatabase::Options read_only;
+  read_only.mode = TrialDatabase::Mode::kReadOnly;
+  const TrialDatabase database(path, read_only);
+  std::ostringstream out;
+  CampaignStatistics statistics = ComputeStatistics(database, *database.LatestCampaign());
+  statistics.campaign.created = "(when)";  // the one field that says when, not what
+  WriteStatistics(out, {statistics}, format);
+  return out.str();
+}
+
+std::vector<std::filesystem::path> Shards(const TempDirectory& dir, const CampaignSpec& spec,
+                                          int count) {
+  std::vector<std::filesystem::path> paths;
+  for (int k = 1; k <= count; ++k) {
+    paths.push_back(Run(dir / ("shard" + std::to_string(k) + ".db"), spec, CampaignShard{k, count}));
+  }
+  return paths;
+}
+
+// The message of the merge's refusal; fails the test when it merges.
+std::string Refusal(const std::filesystem::path& output,
+                    const std::vector<std::filesystem::path>& inputs) {
+  try {
+    MergeCampaignShards(output, inputs);
+  } catch (const CampaignMergeError& error) {
+    EXPECT_FALSE(std::filesystem::exists(output)) << "a refused merge left " << output;
+    return error.what();
+  }
+  ADD_FAILURE() << "the merge was not refused";
+  return "";
+}
+
+TEST(CampaignShards, ParseKOverN) {
+  std::string error;
+  EXPECT_EQ(ParseCampaignShard("2/5", &error), (CampaignShard{2, 5}));
+  EXPECT_EQ(ParseCampaignShard("1/1", &error), (CampaignShard{1, 1}));
+  for (const char* bad : {"0/3", "4/3", "3", "a/3", "1/", "/3", "1/3x", "-1/3", "1/0", " 1/3"}) {
+    EXPECT_FALSE(ParseCampaignShard(bad, &error)) << bad;
+    EXPECT_NE(error.find(std::string("'") + bad + "'"), std::string::npos) << error;
+  }
+}
+
+TEST(CampaignShards, SlicesCoverEveryTrialOnceAndDifferByAtMostOne) {
+  for (int trials : {0, 1, 7, 12, 100, 101}) {
+    for (int count : {1, 2, 3, 4, 7, 13}) {
+      std::vector<int> seen(static_cast<std::size_t>(trials), 0);
+      int smallest = trials, largest = 0;
+      for (int k = 1; k <= count; ++k) {
+        const TrialRange range = ShardTrials(trials, {k, count});
+        smallest = std::min(smallest, range.end - range.first);
+        largest = std::max(largest, range.end - range.first);
+        for (int i = range.first; i < range.end; ++i) ++seen[static_cast<std::size_t>(i)];
+      }
+      EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), trials) << trials << " / " << count;
+      EXPECT_LE(largest - smallest, 1) << trials << " / " << count;
+    }
+  }
+}
+
+TEST(CampaignShards, AShardRunsOnlyItsSliceAndRecordsIt) {
+  TempDirectory dir("shard_slice");
+  const auto path = Run(dir / "s.db", TestCampaignSpec(10, 40), CampaignShard{2, 3});
+  // Slice 2 of 3 of 10 trials: indices 3..5, seeds 43..45.
+  EXPECT_EQ(Sql(path, "SELECT trial_index, seed FROM trials ORDER BY trial_index"),
+            "3|43\n4|44\n5|45\n");
+  EXPECT_EQ(ReadCampaignShard(path, 1), (CampaignShard{2, 3}));
+  EXPECT_EQ(Sql(path, "SELECT trial_count, seed_first, seed_last FROM campaigns"), "10|40|49\n");
+}
+
+TEST(CampaignMerge, ThreeShardsOfFourEqualTwelveTrialsRunWhole) {
+  TempDirectory dir("merge_equal");
+  const CampaignSpec spec = TestCampaignSpec(12, 900);
+  const auto whole = Run(dir / "whole.db", spec);
+  const auto shards = Shards(dir, spec, 3);
+  // Out of order: the merge does not depend on the order of its inputs.
+  const MergeReport report =
+      MergeCampaignShards(dir / "merged.db", {shards[1], shards[0], shards[2]});
+  EXPECT_EQ(report.trials, 12);
+  EXPECT_EQ(report.inputs, 3);
+  EXPECT_EQ(DumpDatabase(dir / "merged.db"), DumpDatabase(whole));
+  for (const StatisticsFormat format :
+       {StatisticsFormat::kTable, StatisticsFormat::kJson, StatisticsFormat::kCsv}) {
+    EXPECT_EQ(StatisticsText(dir / "merged.db", format), StatisticsText(whole, format));
+  }
+  // The merged file is a whole campaign: no shard recorded, the same schema as `whole`.
+  EXPECT_FALSE(ReadCampaignShard(dir / "merged.db", report.campaign_id));
+  EXPECT_EQ(Sql(dir / "merged.db", "SELECT sql FROM sqlite_schema ORDER BY name"),
+            Sql(whole, "SELECT sql FROM sqlite_schema ORDER BY name"));
+  EXPECT_EQ(Sql(dir / "merged.db", "PRAGMA integrity_check"), "ok\n");
+}
+
+TEST(CampaignMerge, RefusesAnExistingOutputAndLeavesItUntouched) {
+  TempDirectory dir("merge_existing");
+  const auto shards = Shards(dir, TestCampaignSpec(4, 1), 2);
+  testing_support::WriteBytes(dir / "out.db", "not mine");
+  std::string message;
+  try {
+    MergeCampaignShards(dir / "out.db", shards);
+  } catch (const CampaignMergeError& error) {
+    message = error.what();
+  }
+  EXPECT_NE(message.find("out.db: already exists"), std::string::npos) << message;
+  EXPECT_EQ(testing_support::FileBytes(dir / "out.db"), "not mine");
+  // An input as output is an existing file too.
+  EXPECT_NE(Refusal(shards[0], shards).find("already exists"), std::string::npos);
+}
+
+TEST(CampaignMerge, RefusesAMissingShardNamingIt) {
+  TempDirectory dir("merge_missing");
+  const auto shards = Shards(dir, TestCampaignSpec(12, 1), 3);
+  const std::string message = Refusal(dir / "out.db", {shards[0], shards[2]});
+  EXPECT_NE(message.find("trials 4..7 (seeds 5..8)"), std::string::npos) << message;
+  EXPECT_NE(message.find("shards not given: 2/3"), std::string::npos) << message;
+}
+
+TEST(CampaignMerge, RefusesAnUnfinishedShardNamingIt) {
+  TempDirectory dir("merge_unfinished");
+  const CampaignSpec spec = TestCampaignSpec(12, 1);
+  auto shards = Shards(dir, spec, 3);
+  Sql(shards[1], "DELETE FROM transitions WHERE trial_index = 6; DELETE FROM picks WHERE "
+                 "trial_index = 6; DELETE FROM tracking WHERE trial_index = 6; DELETE FROM trials "
+                 "WHERE trial_index = 6");
+  const std::string message = Refusal(dir / "out.db", shards);
+  EXPECT_NE(message.find("trial 6 (seed 7)"), std::string::npos) << message;
+  EXPECT_NE(message.find("unfinished"), std::string::npos) << message;
+  EXPECT_NE(message.find("shard2.db (shard 2/3)"), std::string::npos) << message;
+}
+
+TEST(CampaignMerge, RefusesDuplicatedSeeds) {
+  TempDirectory dir("merge_duplicate");
+  const CampaignSpec spec = TestCampaignSpec(6, 1);
+  const auto shards = Shards(dir, spec, 2);
+  const auto whole = Run(dir / "whole.db", spec);
+  const std::string message = Refusal(dir / "out.db", {shards[0], shards[1], whole});
+  EXPECT_NE(message.find("trial 0 (seed 1) is in both"), std::string::npos) << message;
+  EXPECT_NE(Refusal(dir / "out.db", {shards[0], shards[0]}).find("given twice"),
+            std::string::npos);
+}
+
+TEST(CampaignMerge, RefusesShardsOfDifferentSplits) {
+  TempDirectory dir("merge_splits");
+  const CampaignSpec spec = TestCampaignSpec(6, 1);
+  const auto half = Run(dir / "half.db", spec, CampaignShard{1, 2});
+  const auto third = Run(dir / "third.db", spec, CampaignShard{3, 3});
+  const std::string message = Refusal(dir / "out.db", {half, third});
+  EXPECT_NE(message.find("one N"), std::string::npos) << message;
+}
+
+// Every content column of the campaign row is compared, whatever it is named.
+TEST(CampaignMerge, RefusesShardsOfAnotherCampaignNamingTheColumn) {
+  TempDirectory dir("merge_other");
+  const CampaignSpec spec = TestCampaignSpec(4, 1);
+  const auto first = Run(dir / "a.db", spec, CampaignShard{1, 2});
+  struct Change {
+    const char* column;
+    CampaignSpec spec;
+  };
+  std::vector<Change> changes;
+  CampaignSpec other = spec;
+  other.mission_text += "# edited\n";
+  changes.push_back({"mission_hash", other});
+  other = spec;
+  other.world = "worlds/cluttered.toml";
+  changes.push_back({"world", other});
+  other = spec;
+  other.fault_scenario_text = "[faults]\ncamera = 1\n";
+  changes.push_back({"fault_scenario", other});
+  other = spec;
+  other.engine = "msm";
+  changes.push_back({"engine", other});
+  other = spec;
+  other.controller = "mpc";
+  changes.push_back({"controller", other});
+  other = spec;
+  other.sortie_version = "0.0.9";
+  changes.push_back({"sortie_version", other});
+  other = spec;
+  other.trial_count = 5;
+  changes.push_back({"seed_last", other});  // the first column that differs for 5 trials, not 4
+  int n = 0;
+  for (const Change& change : changes) {
+    const auto second = Run(dir / ("b" + std::to_string(n++) + ".db"), change.spec,
+                            CampaignShard{2, 2});
+    const std::string message = Refusal(dir / "out.db", {first, second});
+    EXPECT_NE(message.find(std::string("campaigns.") + change.column), std::string::npos)
+        << change.column << ": " << message;
+  }
+  // A column a later schema adds is compared too (issue 21 adds content columns).
+  const auto second = Run(dir / "added.db", spec, CampaignShard{2, 2});
+  for (const auto& path : {first, second}) {
+    Sql(path, "ALTER TABLE campaigns ADD COLUMN world_text TEXT NOT NULL DEFAULT ''");
+  }
+  Sql(second, "UPDATE campaigns SET world_text = 'another world'");
+  const std::string message = Refusal(dir / "out.db", {first, second});
+  EXPECT_NE(message.find("campaigns.world_text is 'another world', not ''"), std::string::npos)
+      << message;
+  // And so is a campaign-level table (e.g. the campaign's imported files).
+  Sql(second, "UPDATE campaigns SET world_text = ''");
+  for (const auto& path : {first, second}) {
+    Sql(path, "CREATE TABLE campaign_imports (campaign_id INTEGER, path TEXT, text TEXT)");
+  }
+  Sql(first, "INSERT INTO campaign_imports VALUES (1, 'uav_basic.mission', 'a')");
+  Sql(second, "INSERT INTO campaign_imports VALUES (1, 'uav_basic.mission', 'b')");
+  const std::string imports = Refusal(dir / "out.db", {first, second});
+  EXPECT_NE(imports.find("the rows of table campaign_imports differ"), std::string::npos)
+      << imports;
+  Sql(second, "UPDATE campaign_imports SET text = 'a'");
+  EXPECT_EQ(MergeCampaignShards(dir / "out.db", {first, second}).trials, 4);
+}
+
+TEST(CampaignMerge, RefusesADatabaseWithSeveralCampaigns) {
+  TempDirectory dir("merge_several");
+  const auto path = Run(dir / "two.db", TestCampaignSpec(2, 1));
+  Run(path, TestCampaignSpec(2, 1));
+  const std::string message = Refusal(dir / "out.db", {path});
+  EXPECT_NE(message.find("holds 2 campaigns (1, 2)"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace sortie::app

@@ -36,7 +36,7 @@ rows() {  # every table's rows in key order, without the wall times
     case $table in
       campaigns) sqlite3 "$1" "SELECT * FROM campaigns" | cut -d'|' -f1,3- ;;
       trials) sqlite3 "$1" "SELECT * FROM trials ORDER BY 1, 2" | cut -d'|' -f1-9 ;;
-      *) sqlite3 "$1" "SELECT * FROM $table ORDER BY 1, 2, 3" ;;
+      *) sqlite3 "$1" "SELECT * FROM $table" | LC_ALL=C sort ;;
     esac
   done
 }

@@ -22,8 +22,8 @@ using testing_support::TempDirectory;
 using testing_support::TestCampaignSpec;
 
 // Runs `spec` into `path`, or only its `shard`, and returns the database's path.
-std::filesystem::path Run(const std::filesystem::path& path, const CampaignSpec& spec,
-                          std::optional<CampaignShard> shard = std::nullopt) {
+std::filesystem::path RunInto(const std::filesystem::path& path, const CampaignSpec& spec,
+                              std::optional<CampaignShard> shard = std::nullopt) {
   TrialDatabase database(path);
   const std::int64_t id = database.CreateCampaign(spec);
   if (shard) RecordCampaignShard(path, id, *shard);
@@ -50,7 +50,8 @@ std::vector<std::filesystem::path> Shards(const TempDirectory& dir, const Campai
                                           int count) {
   std::vector<std::filesystem::path> paths;
   for (int k = 1; k <= count; ++k) {
-    paths.push_back(Run(dir / ("shard" + std::to_string(k) + ".db"), spec, CampaignShard{k, count}));
+    paths.push_back(
+        RunInto(dir / ("shard" + std::to_string(k) + ".db"), spec, CampaignShard{k, count}));
   }
   return paths;
 }
@@ -97,7 +98,7 @@ TEST(CampaignShards, SlicesCoverEveryTrialOnceAndDifferByAtMostOne) {
 
 TEST(CampaignShards, AShardRunsOnlyItsSliceAndRecordsIt) {
   TempDirectory dir("shard_slice");
-  const auto path = Run(dir / "s.db", TestCampaignSpec(10, 40), CampaignShard{2, 3});
+  const auto path = RunInto(dir / "s.db", TestCampaignSpec(10, 40), CampaignShard{2, 3});
   // Slice 2 of 3 of 10 trials: indices 3..5, seeds 43..45.
   EXPECT_EQ(Sql(path, "SELECT trial_index, seed FROM trials ORDER BY trial_index"),
             "3|43\n4|44\n5|45\n");
@@ -108,7 +109,7 @@ TEST(CampaignShards, AShardRunsOnlyItsSliceAndRecordsIt) {
 TEST(CampaignMerge, ThreeShardsOfFourEqualTwelveTrialsRunWhole) {
   TempDirectory dir("merge_equal");
   const CampaignSpec spec = TestCampaignSpec(12, 900);
-  const auto whole = Run(dir / "whole.db", spec);
+  const auto whole = RunInto(dir / "whole.db", spec);
   const auto shards = Shards(dir, spec, 3);
   // Out of order: the merge does not depend on the order of its inputs.
   const MergeReport report =
@@ -155,9 +156,10 @@ TEST(CampaignMerge, RefusesAnUnfinishedShardNamingIt) {
   TempDirectory dir("merge_unfinished");
   const CampaignSpec spec = TestCampaignSpec(12, 1);
   auto shards = Shards(dir, spec, 3);
-  Sql(shards[1], "DELETE FROM transitions WHERE trial_index = 6; DELETE FROM picks WHERE "
-                 "trial_index = 6; DELETE FROM tracking WHERE trial_index = 6; DELETE FROM trials "
-                 "WHERE trial_index = 6");
+  Sql(shards[1],
+      "DELETE FROM transitions WHERE trial_index = 6; DELETE FROM picks WHERE "
+      "trial_index = 6; DELETE FROM tracking WHERE trial_index = 6; DELETE FROM trials "
+      "WHERE trial_index = 6");
   const std::string message = Refusal(dir / "out.db", shards);
   EXPECT_NE(message.find("trial 6 (seed 7)"), std::string::npos) << message;
   EXPECT_NE(message.find("unfinished"), std::string::npos) << message;
@@ -168,18 +170,17 @@ TEST(CampaignMerge, RefusesDuplicatedSeeds) {
   TempDirectory dir("merge_duplicate");
   const CampaignSpec spec = TestCampaignSpec(6, 1);
   const auto shards = Shards(dir, spec, 2);
-  const auto whole = Run(dir / "whole.db", spec);
+  const auto whole = RunInto(dir / "whole.db", spec);
   const std::string message = Refusal(dir / "out.db", {shards[0], shards[1], whole});
   EXPECT_NE(message.find("trial 0 (seed 1) is in both"), std::string::npos) << message;
-  EXPECT_NE(Refusal(dir / "out.db", {shards[0], shards[0]}).find("given twice"),
-            std::string::npos);
+  EXPECT_NE(Refusal(dir / "out.db", {shards[0], shards[0]}).find("given twice"), std::string::npos);
 }
 
 TEST(CampaignMerge, RefusesShardsOfDifferentSplits) {
   TempDirectory dir("merge_splits");
   const CampaignSpec spec = TestCampaignSpec(6, 1);
-  const auto half = Run(dir / "half.db", spec, CampaignShard{1, 2});
-  const auto third = Run(dir / "third.db", spec, CampaignShard{3, 3});
+  const auto half = RunInto(dir / "half.db", spec, CampaignShard{1, 2});
+  const auto third = RunInto(dir / "third.db", spec, CampaignShard{3, 3});
   const std::string message = Refusal(dir / "out.db", {half, third});
   EXPECT_NE(message.find("one N"), std::string::npos) << message;
 }
@@ -188,7 +189,7 @@ TEST(CampaignMerge, RefusesShardsOfDifferentSplits) {
 TEST(CampaignMerge, RefusesShardsOfAnotherCampaignNamingTheColumn) {
   TempDirectory dir("merge_other");
   const CampaignSpec spec = TestCampaignSpec(4, 1);
-  const auto first = Run(dir / "a.db", spec, CampaignShard{1, 2});
+  const auto first = RunInto(dir / "a.db", spec, CampaignShard{1, 2});
   struct Change {
     const char* column;
     CampaignSpec spec;
@@ -217,14 +218,14 @@ TEST(CampaignMerge, RefusesShardsOfAnotherCampaignNamingTheColumn) {
   changes.push_back({"seed_last", other});  // the first column that differs for 5 trials, not 4
   int n = 0;
   for (const Change& change : changes) {
-    const auto second = Run(dir / ("b" + std::to_string(n++) + ".db"), change.spec,
-                            CampaignShard{2, 2});
+    const auto second =
+        RunInto(dir / ("b" + std::to_string(n++) + ".db"), change.spec, CampaignShard{2, 2});
     const std::string message = Refusal(dir / "out.db", {first, second});
     EXPECT_NE(message.find(std::string("campaigns.") + change.column), std::string::npos)
         << change.column << ": " << message;
   }
   // A column a later schema adds is compared too (issue 21 adds content columns).
-  const auto second = Run(dir / "added.db", spec, CampaignShard{2, 2});
+  const auto second = RunInto(dir / "added.db", spec, CampaignShard{2, 2});
   for (const auto& path : {first, second}) {
     Sql(path, "ALTER TABLE campaigns ADD COLUMN world_text TEXT NOT NULL DEFAULT ''");
   }
@@ -248,8 +249,8 @@ TEST(CampaignMerge, RefusesShardsOfAnotherCampaignNamingTheColumn) {
 
 TEST(CampaignMerge, RefusesADatabaseWithSeveralCampaigns) {
   TempDirectory dir("merge_several");
-  const auto path = Run(dir / "two.db", TestCampaignSpec(2, 1));
-  Run(path, TestCampaignSpec(2, 1));
+  const auto path = RunInto(dir / "two.db", TestCampaignSpec(2, 1));
+  RunInto(path, TestCampaignSpec(2, 1));
   const std::string message = Refusal(dir / "out.db", {path});
   EXPECT_NE(message.find("holds 2 campaigns (1, 2)"), std::string::npos) << message;
 }

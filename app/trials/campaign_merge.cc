@@ -444,6 +444,12 @@ MergeReport MergeCampaignShards(const std::filesystem::path& output,
          ": already exists; sortie merge writes only a new file (choose another name)");
   }
 
+  const std::filesystem::path directory =
+      output.has_parent_path() ? output.parent_path() : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(directory, error)) {
+    Fail(output.string() + ": no such directory " + directory.string());
+  }
+
   std::vector<Input> inputs;
   for (const std::filesystem::path& path : inputs_paths) {
     for (const Input& earlier : inputs) {
@@ -509,8 +515,6 @@ MergeReport MergeCampaignShards(const std::filesystem::path& output,
   CheckCoverage(inputs);
 
   // Write a copy of the first input beside OUT, add the other inputs' trials, link it into place.
-  const std::filesystem::path directory =
-      output.has_parent_path() ? output.parent_path() : std::filesystem::path(".");
   TemporaryFile temporary(
       directory / ("." + output.filename().string() + ".merging-" + std::to_string(::getpid())));
   if (std::filesystem::symlink_status(temporary.path(), error).type() !=

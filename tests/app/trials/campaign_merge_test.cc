@@ -141,7 +141,11 @@ TEST(CampaignMerge, RefusesAnExistingOutputAndLeavesItUntouched) {
   EXPECT_NE(message.find("out.db: already exists"), std::string::npos) << message;
   EXPECT_EQ(testing_support::FileBytes(dir / "out.db"), "not mine");
   // An input as output is an existing file too.
-  EXPECT_NE(Refusal(shards[0], shards).find("already exists"), std::string::npos);
+  const std::string shard_bytes = testing_support::FileBytes(shards[0]);
+  EXPECT_THROW(MergeCampaignShards(shards[0], shards), CampaignMergeError);
+  EXPECT_EQ(testing_support::FileBytes(shards[0]), shard_bytes);
+  EXPECT_NE(Refusal(dir / "no_such_dir" / "out.db", shards).find("no such directory"),
+            std::string::npos);
 }
 
 TEST(CampaignMerge, RefusesAMissingShardNamingIt) {

@@ -39,7 +39,7 @@ started=()  # pid files of the daemons this script started
 cleanup() {
   local pidfile
   for pidfile in "${started[@]}"; do
-    [ -s "$pidfile" ] && kill "$(cat "$pidfile")" 2> /dev/null || true
+    if [ -s "$pidfile" ]; then kill "$(cat "$pidfile")" 2> /dev/null || true; fi
   done
   if [ "${SORTIE_TEST_KEEP:-0}" = 1 ]; then echo "test_one_node: kept $work"; else rm -rf "$work"; fi
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `sortie run --shard K/N` and `sortie merge` on the real binary, simulator and database (issue
-# 22): three shards of four trials merged equal twelve trials run on one machine — `sortie stats`
+# 22): three shards of four trials (one of them interrupted and resumed) merged equal twelve
+# trials run on one machine — `sortie stats`
 # in every format, bit for bit once the campaign's creation time is masked, and every row of every
 # table but trials.wall_time; bad --shard values, an existing output, a missing shard and a shard
 # of another campaign exit 2 with a message and write nothing.
@@ -52,6 +53,19 @@ for k in 1 2 3; do
   run "$dir/shard$k.db" --shard "$k/3"
   [ "$(sqlite3 "$dir/shard$k.db" "SELECT count(*) FROM trials")" -eq 4 ] || fail "shard $k/3: not 4 trials"
 done
+# An interrupted shard resumes its own slice only (trial 5 of shard 2/3's 4..7 lost here).
+for table in $(sqlite3 "$dir/shard2.db" "SELECT name FROM sqlite_schema WHERE type = 'table' AND
+                                         sql LIKE '%trial_index%' AND name <> 'trials'"); do
+  sqlite3 "$dir/shard2.db" "DELETE FROM $table WHERE trial_index = 5"
+done
+sqlite3 "$dir/shard2.db" "DELETE FROM trials WHERE trial_index = 5"
+expect_exit_2 "was run as shard 2/3, not --shard 1/3" "$sortie" run --resume --shard 1/3 --max-time 20 --db "$dir/shard2.db"
+status=0
+"$sortie" run --resume --max-time 20 --jobs 2 --db "$dir/shard2.db" > "$dir/out" 2>&1 || status=$?
+[ "$status" -le 1 ] || fail "resume of shard 2/3: exit $status: $(cat "$dir/out")"
+grep -qF "shard 2/3, 4 trials, 1 run now" "$dir/out" || fail "resume of shard 2/3 said: $(cat "$dir/out")"
+[ "$(sqlite3 "$dir/shard2.db" "SELECT group_concat(trial_index) FROM trials")" = "4,5,6,7" ] ||
+  fail "resumed shard 2/3 holds trials $(sqlite3 "$dir/shard2.db" "SELECT group_concat(trial_index) FROM trials")"
 expect_exit_2 "already holds a campaign" "$sortie" run "$mission" --trials 12 --shard 1/3 --db "$dir/shard1.db"
 
 "$sortie" merge "$dir/merged.db" "$dir/shard3.db" "$dir/shard1.db" "$dir/shard2.db" > "$dir/out" ||
@@ -79,5 +93,5 @@ run "$dir/msm2.db" --shard 2/3 --engine msm
 expect_exit_2 "campaigns.engine is 'msm', not 'interp'" "$sortie" merge "$dir/m2.db" "$dir/shard1.db" "$dir/msm2.db" "$dir/shard3.db"
 expect_exit_2 "expected OUT.db and at least one IN.db" "$sortie" merge "$dir/m2.db"
 [ ! -e "$dir/m2.db" ] || fail "a refused merge left its output"
-ls -a "$dir" | grep -q merging && fail "a temporary file was left: $(ls -a "$dir")"
+if compgen -G "$dir/.*merging*" > /dev/null; then fail "a temporary file was left: $(ls -a "$dir")"; fi
 echo "merge_test: passed"

@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # `sortie run --shard K/N` and `sortie merge` on the real binary, simulator and database (issue
 # 22): three shards of four trials (one of them interrupted and resumed) merged equal twelve
-# trials run on one machine — `sortie stats`
-# in every format, bit for bit once the campaign's creation time is masked, and every row of every
-# table but trials.wall_time; bad --shard values, an existing output, a missing shard and a shard
+# trials run on one machine — `sortie stats` in every format, bit for bit once the campaign's
+# creation time is masked, and every row of every table but trials.wall_time; bad --shard values, an existing output, a missing shard and a shard
 # of another campaign exit 2 with a message and write nothing.
 # Usage: merge_test.sh SORTIE_BINARY SOURCE_DIR
 set -euo pipefail

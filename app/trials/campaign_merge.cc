@@ -139,7 +139,7 @@ class Connection {
         Cell& cell = row[static_cast<std::size_t>(c)];
         cell.type = sqlite3_column_type(statement, c);
         if (cell.type == SQLITE_FLOAT) {
-          // Exact: the shortest text that round-trips, so equal cells are equal doubles.
+          // 17 significant digits round-trip: equal text, equal doubles.
           char buffer[40];
           std::snprintf(buffer, sizeof buffer, "%.17g", sqlite3_column_double(statement, c));
           cell.bytes = buffer;

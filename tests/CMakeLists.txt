@@ -34,6 +34,11 @@ set_tests_properties(RunSignals.SigintStopsACampaignAndItsResumeEqualsTheUninter
 add_test(NAME RunResume.TakesTheRecordAndRefusesADifferentWorldFaultsOrEngine
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_resume_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+# Issue 22: shards of a real campaign merged equal the campaign run on one machine.
+add_test(NAME Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/merge_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals PROPERTIES TIMEOUT 600)
 add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_exit_codes_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
@@ -76,3 +81,4 @@ add_test(NAME mavlink_node_conformance
 set_tests_properties(mavlink_node_conformance PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 add_subdirectory(console)  # the live console's tests and Node peers (issue 20)
+add_subdirectory(peer/mujoco)  # issue 22: the MuJoCo physics peer (test and benchmark)

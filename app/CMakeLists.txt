@@ -91,10 +91,19 @@ sortie_app_room_sources(_behaviour_sources behaviours)
 sortie_library(sortie_app_behaviours SOURCES ${_behaviour_sources}
                DEPS sortie_app_robot sortie_dsl sortie_world)
 sortie_app_room_sources(_trial_sources trials)
-sortie_library(sortie_app_trials SOURCES ${_trial_sources}
+# The source hash campaigns record (app/trials/source_hash.h, issue 21): recomputed on every build,
+# the file rewritten only when it changes.
+set(_source_hash_cc "${CMAKE_CURRENT_BINARY_DIR}/generated/sortie_source_hash.cc")
+add_custom_target(sortie_source_hash
+  COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR} -DOUT=${_source_hash_cc}
+          -P "${PROJECT_SOURCE_DIR}/cmake/source_hash.cmake"
+  BYPRODUCTS "${_source_hash_cc}"
+  COMMENT "Hashing sortie's source" VERBATIM)
+sortie_library(sortie_app_trials SOURCES ${_trial_sources} "${_source_hash_cc}"
                DEPS sortie_app_behaviours sortie_app_robot sortie_dsl sortie_hw_sim
                     sortie_msm_machines SQLite::SQLite3 Threads::Threads nlohmann_json::nlohmann_json
-                    OpenSSL::Crypto)
+                    OpenSSL::Crypto ZLIB::ZLIB)
+add_dependencies(sortie_app_trials sortie_source_hash)
 sortie_app_room_sources(_stats_sources stats)
 sortie_library(sortie_app_stats SOURCES ${_stats_sources} DEPS sortie_app_trials)
 sortie_app_room_sources(_cli_sources cli)

@@ -8,6 +8,7 @@ find_package(tomlplusplus CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)  # what the trial database reads back (app/trials)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)   # SHA-256 of missions and fault scenarios
+find_package(ZLIB REQUIRED)                        # the trial samples' BLOBs (issue 21)
 
 # Debian's Bullet config sets plain variables with paths relative to its root; wrap the
 # double-precision build in an imported target so that its headers are SYSTEM includes and its

@@ -23,6 +23,10 @@ const std::vector<Command>& Commands() {
       {"stats", "success statistics and failure modes from a trial database", &StatsCommand},
       {"vehicle", "serve a world's simulation as a PX4-like MAVLink vehicle (UDP, wall clock)",
        &VehicleCommand},
+      {"replay", "run a stored trial again from the database and compare it bit for bit",
+       &ReplayCommand},                                                                 // issue 21
+      {"export", "write a stored trial as an MCAP file for Foxglove", &ExportCommand},  // issue 21
+      {"plot", "draw a stored trial's time series as SVG figures", &PlotCommand},       // issue 21
   };
   return commands;
 }

@@ -42,6 +42,9 @@ int CompileCommand(const CommandContext& context);
 int StatsCommand(const CommandContext& context);
 int TestCommand(const CommandContext& context);
 int VehicleCommand(const CommandContext& context);  // issue 18: the simulator as a MAVLink vehicle
+int ReplayCommand(const CommandContext& context);   // issue 21
+int ExportCommand(const CommandContext& context);   // issue 21
+int PlotCommand(const CommandContext& context);     // issue 21
 
 // The whole command line: `sortie [--help|--version] SUBCOMMAND [ARGS...]`.
 int Main(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "app/behaviours/robot_vocabulary.h"
+#include "app/cli/campaign_content.h"
 #include "app/cli/command_options.h"
 #include "app/cli/console_watcher.h"
 #include "app/cli/run_support.h"
@@ -150,7 +151,10 @@ int RunCommand(const CommandContext& context) {
              "docs/console.md)")(
       "realtime", po::value<double>()->implicit_value(1.0),
       "pace the simulated trial against the wall clock, FACTOR times real time (default 1); "
-      "results are unchanged");
+      "results are unchanged")(
+      "samples", po::value<std::string>()->default_value("50"),
+      "record each trial's time series in the database at RATE Hz of simulated time, or `off` "
+      "(docs/database.md, trial_samples)");
   AddEngineOptions(options);
   po::positional_options_description positional;
   positional.add("mission", 1);
@@ -288,6 +292,13 @@ int RunCommand(const CommandContext& context) {
     return kExitUsage;
   }
   setup.keep_trace = true;
+  if (const auto rate = ParseSampleRate(values["samples"].as<std::string>())) {
+    setup.sample_rate_hz = *rate;
+  } else {
+    context.err << "sortie run: --samples must be a rate in Hz (at most 1000) or off, got '"
+                << values["samples"].as<std::string>() << "'\n";
+    return kExitUsage;
+  }
   {
     std::string error;
     auto script = UnattendedOperatorScript(
@@ -381,6 +392,7 @@ int RunCommand(const CommandContext& context) {
         return kExitUsage;
       }
       controller = recorded;
+      if (record.content_recorded) setup.sample_rate_hz = record.sample_rate;
     } else {
       CampaignSpec spec;
       spec.mission_name = setup.model->name;
@@ -394,6 +406,17 @@ int RunCommand(const CommandContext& context) {
       spec.engine = EngineKindName(*engine);
       spec.controller =
           TrackingControllerName(controller.value_or(TrackingController::kAcceleration));
+      // Everything else that decides the results, by content (replay needs nothing else).
+      std::string content_error;
+      if (!CollectCampaignFiles(loaded, mission_path, faults_path,
+                                values.count("events") ? values["events"].as<std::string>() : "",
+                                &spec.files, &content_error)) {
+        context.err << "sortie run: " << content_error << "\n";
+        return kExitUsage;
+      }
+      spec.max_time = setup.max_sim_time;
+      spec.sample_rate = setup.sample_rate_hz;
+      spec.parameters = RunParametersJson(setup, monitor_address.has_value());
       campaign_id = database->CreateCampaign(spec);
     }
   } catch (const TrialDatabaseError& error) {

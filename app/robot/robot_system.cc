@@ -175,6 +175,7 @@ void RobotSystem::AbortUav() {
   monitor_.Deactivate();
   uav_mode_ = UavMode::kAutopilot;
   last_thrust_command_ = 0.0;
+  last_command_ = {};
   autopilot_.Hover();
 }
 
@@ -262,6 +263,7 @@ void RobotSystem::RunUavController(double now, double dt) {
     monitor_.ReportCritical(output.critical);
   if (autopilot_.CommandRpyt(output.command) == hw::CommandResult::kAccepted) {
     last_thrust_command_ = output.command.thrust;
+    last_command_ = output.command;
   }
   AccumulateMetrics();
 }

@@ -143,6 +143,9 @@ class RobotSystem {
   double thrust_gain() const { return thrust_gain_estimator_.thrust_gain(); }
   Eigen::Vector2d attitude_bias() const { return bias_estimator_.bias(); }
   void SignalPayloadChange() { thrust_gain_estimator_.SignalPayloadChange(); }
+  // The last roll-pitch-yaw-rate-thrust command the autopilot accepted from the tracker (zero
+  // after AbortUav and before the first); the trial's samples record it.
+  const controllers::RpytCommand& last_command() const { return last_command_; }
   // A hook the simulator's controller-failure fault (Table 6.4) sets: the connector then
   // reports its controller critical, as a real connector does when its controller fails.
   void set_controller_fault(std::function<bool()> fault) { controller_fault_ = std::move(fault); }
@@ -155,6 +158,8 @@ class RobotSystem {
   // Effector position in the body frame for the commanded (target) joints.
   Eigen::Vector3d TargetEffectorInBody() const;
   const controllers::ArmGeometry& arm_geometry() const { return arm_geometry_; }
+  // The joints last commanded (rad): what the arm group drives the arm to.
+  const hw::JointVector& arm_target() const { return arm_target_; }
 
   // --- Metrics --------------------------------------------------------------------------------
   // Mean absolute tracking errors per axis while a trajectory controller was active (Fig 6.10).
@@ -228,6 +233,7 @@ class RobotSystem {
   Eigen::Vector3d integral_acceleration_ = Eigen::Vector3d::Zero();
   bool last_saturated_ = false;
   double last_thrust_command_ = 0.0;
+  controllers::RpytCommand last_command_;  // the last RPYT command the autopilot accepted
   double last_update_ = 0.0;
   bool updated_once_ = false;
 

@@ -15,6 +15,7 @@
 #include <system_error>
 #include <utility>
 
+#include "app/trials/source_hash.h"
 #include "base/check.h"
 #include "dsl/diagnostics.h"
 #include "dsl/dimension_text.h"
@@ -30,9 +31,13 @@ namespace {
 using Kind = TrialDatabaseError::Kind;
 
 // ---------------------------------------------------------------------------------------------
-// The schema, version 1. docs/database.md documents it for users: change both together, and bump
+// The schema. docs/database.md documents it for users: change both together, and bump
 // kTrialDatabaseSchemaVersion with a migration in Identify() for any change to an existing table.
-constexpr const char* kSchemaSql = R"sql(
+// A new file is made exactly as an old one is migrated: version 1's text, then each migration in
+// order, so that a migrated database and a new one have the same tables (tested).
+//
+// Version 1, as sortie 0.1 wrote it (never edit: version-1 files in the field were made by it).
+constexpr const char* kSchemaV1Sql = R"sql(
 CREATE TABLE meta (
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL
@@ -167,6 +172,47 @@ WHERE kind = 'rejected'
 GROUP BY campaign_id, from_state, event, reason;
 )sql";
 
+// Version 2 (issues 17 and 21): a campaign records by content everything that decides its
+// results, and trials keep time series. Only additions: a version-1 file is migrated in place by
+// running this text, and its old campaigns keep content_recorded = 0 (replay refuses them).
+constexpr const char* kMigrateV1ToV2Sql = R"sql(
+ALTER TABLE campaigns ADD COLUMN max_time REAL;
+ALTER TABLE campaigns ADD COLUMN controller_config TEXT NOT NULL DEFAULT '';
+ALTER TABLE campaigns ADD COLUMN parameters TEXT NOT NULL DEFAULT '';
+ALTER TABLE campaigns ADD COLUMN sample_rate REAL NOT NULL DEFAULT 0;
+ALTER TABLE campaigns ADD COLUMN sortie_source TEXT NOT NULL DEFAULT '';
+ALTER TABLE campaigns ADD COLUMN inputs_hash TEXT NOT NULL DEFAULT '';
+ALTER TABLE campaigns ADD COLUMN content_recorded INTEGER NOT NULL DEFAULT 0;
+
+CREATE TABLE campaign_files (
+  campaign_id INTEGER NOT NULL REFERENCES campaigns (id) ON DELETE CASCADE,
+  ordinal     INTEGER NOT NULL CHECK (ordinal >= 0),
+  role        TEXT NOT NULL CHECK (role IN ('mission', 'import', 'world', 'octomap', 'faults',
+                                            'events')),
+  path        TEXT NOT NULL,
+  sha256      TEXT NOT NULL,
+  content     BLOB NOT NULL,
+  PRIMARY KEY (campaign_id, ordinal)
+) WITHOUT ROWID;
+
+CREATE TABLE trial_samples (
+  campaign_id  INTEGER NOT NULL,
+  trial_index  INTEGER NOT NULL,
+  channel      TEXT NOT NULL,
+  ordinal      INTEGER NOT NULL,
+  encoding     TEXT NOT NULL CHECK (encoding IN ('zlib-f32-columns', 'zlib-f64-columns')),
+  fields       TEXT NOT NULL,
+  sample_count INTEGER NOT NULL CHECK (sample_count >= 0),
+  data         BLOB NOT NULL,
+  PRIMARY KEY (campaign_id, trial_index, channel),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
+) WITHOUT ROWID;
+)sql";
+
+// The migrations: kMigrations[v - 1] takes version v to v + 1.
+constexpr const char* kMigrations[] = {kMigrateV1ToV2Sql};
+static_assert(std::size(kMigrations) == kTrialDatabaseSchemaVersion - 1);
+
 // ---------------------------------------------------------------------------------------------
 // Errors.
 
@@ -251,6 +297,10 @@ class Statement {
   Statement& BindTextOrNull(int index, std::string_view text) {
     return text.empty() ? BindNull(index) : Bind(index, text);
   }
+  Statement& BindBlob(int index, std::string_view bytes) {
+    Check(sqlite3_bind_blob64(statement_, index, bytes.data(), bytes.size(), SQLITE_STATIC));
+    return *this;
+  }
   Statement& BindOptional(int index, const std::optional<double>& value) {
     return value ? Bind(index, *value) : BindNull(index);
   }
@@ -284,6 +334,11 @@ class Statement {
     const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(statement_, column));
     if (text == nullptr) return "";
     return std::string(text, static_cast<std::size_t>(sqlite3_column_bytes(statement_, column)));
+  }
+  std::string Blob(int column) const {
+    const auto* bytes = static_cast<const char*>(sqlite3_column_blob(statement_, column));
+    if (bytes == nullptr) return "";
+    return std::string(bytes, static_cast<std::size_t>(sqlite3_column_bytes(statement_, column)));
   }
   std::optional<double> OptionalReal(int column) const {
     if (IsNull(column)) return std::nullopt;
@@ -325,9 +380,11 @@ struct TrialDatabase::Impl {
   std::string path_text;
   Options options;
   sqlite3* db = nullptr;
+  int file_version = 0;  // the file's schema version (after Open: this build's, unless read-only)
   // Write statements, prepared once (kReadWrite only).
   std::unique_ptr<Statement> begin, commit;
-  std::unique_ptr<Statement> insert_trial, insert_transition, insert_pick, insert_tracking;
+  std::unique_ptr<Statement> insert_trial, insert_transition, insert_pick, insert_tracking,
+      insert_samples;
 
   ~Impl() {
     begin.reset();
@@ -336,6 +393,7 @@ struct TrialDatabase::Impl {
     insert_transition.reset();
     insert_pick.reset();
     insert_tracking.reset();
+    insert_samples.reset();
     if (db != nullptr) sqlite3_close_v2(db);
   }
 
@@ -409,6 +467,7 @@ struct TrialDatabase::Impl {
     Exec(options.durable_commits ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL",
          "configuring");
     Exec("PRAGMA foreign_keys = ON", "configuring");
+    if (file_version < kTrialDatabaseSchemaVersion) Migrate();
     PrepareWrites();
   }
 
@@ -445,9 +504,44 @@ struct TrialDatabase::Impl {
                                path_text + ": damaged sortie trial database (schema version " +
                                    std::to_string(version) + ", meta table missing or wrong)");
     }
-    // Version 1 is the first schema: there is nothing older to migrate yet. Version 2 adds
-    // `if (version < 2) Migrate1To2();` here (kReadWrite only, in one write transaction).
+    // Older versions are read as they are (ReadCampaign and the samples' readers know what each
+    // version lacks); Open() migrates them when the file is opened for writing.
+    file_version = static_cast<int>(version);
     return false;
+  }
+
+  // Runs the migrations from the file's version to this build's, in one write transaction (a
+  // crash leaves the old version intact). Another process may have migrated it meanwhile.
+  void Migrate() {
+    Exec("BEGIN IMMEDIATE", "migrating the schema");
+    try {
+      const std::int64_t version = QueryInt("PRAGMA user_version");
+      for (std::int64_t v = version; v < kTrialDatabaseSchemaVersion; ++v) {
+        Exec(kMigrations[v - 1], "migrating the schema");
+      }
+      if (version < kTrialDatabaseSchemaVersion) StampVersion();
+      Exec("COMMIT", "migrating the schema");
+      file_version = kTrialDatabaseSchemaVersion;
+    } catch (...) {
+      sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw;
+    }
+  }
+
+  // meta.schema_version and PRAGMA user_version := this build's version (inside a transaction).
+  void StampVersion() {
+    const std::string version = std::to_string(kTrialDatabaseSchemaVersion);
+    Statement meta(db, path_text,
+                   "INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?)");
+    meta.Bind(1, std::string_view(version)).Run();
+    Exec(("PRAGMA user_version = " + version).c_str(), "stamping the schema version");
+  }
+
+  bool HasTable(const char* name) {
+    Statement statement(db, path_text,
+                        "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = ?");
+    statement.Bind(1, std::string_view(name));
+    return statement.Step() && statement.Int(0) > 0;
   }
 
   void CreateSchema() {
@@ -459,18 +553,18 @@ struct TrialDatabase::Impl {
         Identify();
         return;
       }
-      Exec(kSchemaSql, "creating the schema");
+      Exec(kSchemaV1Sql, "creating the schema");
+      for (const char* migration : kMigrations) Exec(migration, "creating the schema");
       Statement meta(db, path_text, "INSERT INTO meta (key, value) VALUES (?, ?)");
-      const std::string version = std::to_string(kTrialDatabaseSchemaVersion);
       const std::string created_by = std::string("sortie ") + SORTIE_VERSION;
       meta.Bind(1, std::string_view("application")).Bind(2, std::string_view("sortie")).Run();
-      meta.Bind(1, std::string_view("schema_version")).Bind(2, std::string_view(version)).Run();
       meta.Bind(1, std::string_view("created_by")).Bind(2, std::string_view(created_by)).Run();
-      const std::string pragmas =
-          "PRAGMA application_id = " + std::to_string(kTrialDatabaseApplicationId) +
-          "; PRAGMA user_version = " + version;
-      Exec(pragmas.c_str(), "creating the schema");
+      StampVersion();
+      const std::string pragma =
+          "PRAGMA application_id = " + std::to_string(kTrialDatabaseApplicationId);
+      Exec(pragma.c_str(), "creating the schema");
       Exec("COMMIT", "creating the schema");
+      file_version = kTrialDatabaseSchemaVersion;
     } catch (...) {
       sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
       throw;
@@ -499,6 +593,10 @@ struct TrialDatabase::Impl {
         "INSERT INTO tracking (campaign_id, trial_index, mae_x, mae_y, mae_z, mae_yaw, mae_vx, "
         "mae_vy, mae_vz, rms_position, samples) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
         "?11)");
+    insert_samples = std::make_unique<Statement>(
+        db, path_text,
+        "INSERT INTO trial_samples (campaign_id, trial_index, channel, ordinal, encoding, fields, "
+        "sample_count, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   }
 
   // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.
@@ -537,7 +635,7 @@ const std::filesystem::path& TrialDatabase::path() const { return impl_->path; }
 
 namespace {
 
-CampaignRecord ReadCampaignRow(const Statement& s) {
+CampaignRecord ReadCampaignRow(const Statement& s, int version) {
   CampaignRecord c;
   c.id = s.Int(0);
   c.created = s.Text(1);
@@ -555,58 +653,195 @@ CampaignRecord ReadCampaignRow(const Statement& s) {
   c.controller = s.Text(13);
   c.sortie_version = s.Text(14);
   c.notes = s.Text(15);
+  if (version >= 2) {
+    c.max_time = s.IsNull(16) ? 0.0 : s.Real(16);
+    c.controller_config = s.Text(17);
+    c.parameters = s.Text(18);
+    c.sample_rate = s.Real(19);
+    c.sortie_source = s.Text(20);
+    c.inputs_hash = s.Text(21);
+    c.content_recorded = s.Int(22) != 0;
+  }
   return c;
 }
 
-constexpr const char* kSelectCampaign =
-    "SELECT id, created, mission_name, mission_path, mission_hash, world, fault_scenario_path, "
-    "fault_scenario, fault_scenario_hash, seed_first, seed_last, trial_count, engine, controller, "
-    "sortie_version, notes FROM campaigns";
+// The columns of version 1, then those version 2 added (a read-only version-1 file has only the
+// first ones).
+std::string SelectCampaign(int version) {
+  std::string sql =
+      "SELECT id, created, mission_name, mission_path, mission_hash, world, fault_scenario_path, "
+      "fault_scenario, fault_scenario_hash, seed_first, seed_last, trial_count, engine, "
+      "controller, sortie_version, notes";
+  if (version >= 2) {
+    sql +=
+        ", max_time, controller_config, parameters, sample_rate, sortie_source, inputs_hash, "
+        "content_recorded";
+  }
+  return sql + " FROM campaigns";
+}
+
+// One hash over a campaign's inputs: each file's role, path and SHA-256, in order, so that two
+// campaigns (or a merge's shards) compare by one column.
+std::string InputsHash(const std::vector<CampaignFile>& files) {
+  std::string text;
+  for (const CampaignFile& file : files) {
+    text += file.role;
+    text += '\0';
+    text += file.path;
+    text += '\0';
+    text += Sha256Hex(file.content);
+    text += '\n';
+  }
+  return Sha256Hex(text);
+}
 
 }  // namespace
 
 std::int64_t TrialDatabase::CreateCampaign(const CampaignSpec& spec) {
-  impl_->RequireWritable();
-  Statement insert(impl_->db, impl_->path_text,
-                   "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
-                   "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, "
-                   "seed_last, trial_count, engine, controller, sortie_version, notes) VALUES (?1, "
-                   "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+  Impl& impl = *impl_;
+  impl.RequireWritable();
   const std::string mission_hash = Sha256Hex(spec.mission_text);
   const std::string fault_hash =
       spec.fault_scenario_text.empty() ? "" : Sha256Hex(spec.fault_scenario_text);
   const std::string version = spec.sortie_version.empty() ? SORTIE_VERSION : spec.sortie_version;
+  const std::string source =
+      spec.sortie_source.empty() ? std::string(SortieSourceHash()) : spec.sortie_source;
+  const std::string inputs_hash = spec.files.empty() ? "" : InputsHash(spec.files);
   const std::uint64_t seed_last = TrialSeed(spec.seed, std::max(spec.trial_count - 1, 0));
-  insert.Bind(1, std::string_view(spec.mission_name))
-      .Bind(2, std::string_view(spec.mission_path))
-      .Bind(3, std::string_view(mission_hash))
-      .Bind(4, std::string_view(spec.world))
-      .Bind(5, std::string_view(spec.fault_scenario_path))
-      .Bind(6, std::string_view(spec.fault_scenario_text))
-      .Bind(7, std::string_view(fault_hash))
-      .Bind(8, static_cast<std::int64_t>(spec.seed))
-      .Bind(9, static_cast<std::int64_t>(seed_last))
-      .Bind(10, static_cast<std::int64_t>(spec.trial_count))
-      .Bind(11, std::string_view(spec.engine))
-      .Bind(12, std::string_view(spec.controller))
-      .Bind(13, std::string_view(version))
-      .Bind(14, std::string_view(spec.notes));
-  insert.Run();
-  return sqlite3_last_insert_rowid(impl_->db);
+  impl.Exec("BEGIN IMMEDIATE", "creating a campaign");
+  try {
+    Statement insert(
+        impl.db, impl.path_text,
+        "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
+        "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, seed_last, "
+        "trial_count, engine, controller, sortie_version, notes, max_time, controller_config, "
+        "parameters, sample_rate, sortie_source, inputs_hash, content_recorded) VALUES (?1, ?2, "
+        "?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21)");
+    insert.Bind(1, std::string_view(spec.mission_name))
+        .Bind(2, std::string_view(spec.mission_path))
+        .Bind(3, std::string_view(mission_hash))
+        .Bind(4, std::string_view(spec.world))
+        .Bind(5, std::string_view(spec.fault_scenario_path))
+        .Bind(6, std::string_view(spec.fault_scenario_text))
+        .Bind(7, std::string_view(fault_hash))
+        .Bind(8, static_cast<std::int64_t>(spec.seed))
+        .Bind(9, static_cast<std::int64_t>(seed_last))
+        .Bind(10, static_cast<std::int64_t>(spec.trial_count))
+        .Bind(11, std::string_view(spec.engine))
+        .Bind(12, std::string_view(spec.controller))
+        .Bind(13, std::string_view(version))
+        .Bind(14, std::string_view(spec.notes))
+        .Bind(15, spec.max_time)
+        .Bind(16, std::string_view(spec.controller_config))
+        .Bind(17, std::string_view(spec.parameters))
+        .Bind(18, spec.sample_rate)
+        .Bind(19, std::string_view(source))
+        .Bind(20, std::string_view(inputs_hash))
+        .Bind(21, std::int64_t{spec.files.empty() ? 0 : 1});
+    insert.Run();
+    const std::int64_t id = sqlite3_last_insert_rowid(impl.db);
+    Statement file(impl.db, impl.path_text,
+                   "INSERT INTO campaign_files (campaign_id, ordinal, role, path, sha256, content) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+    for (std::size_t i = 0; i < spec.files.size(); ++i) {
+      const CampaignFile& f = spec.files[i];
+      const std::string sha = Sha256Hex(f.content);
+      file.Bind(1, id)
+          .Bind(2, static_cast<std::int64_t>(i))
+          .Bind(3, std::string_view(f.role))
+          .Bind(4, std::string_view(f.path))
+          .Bind(5, std::string_view(sha))
+          .BindBlob(6, f.content);
+      file.Run();
+    }
+    impl.Exec("COMMIT", "creating a campaign");
+    return id;
+  } catch (...) {
+    sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 CampaignRecord TrialDatabase::ReadCampaign(std::int64_t campaign_id) const {
-  Statement select(impl_->db, impl_->path_text, std::string(kSelectCampaign) + " WHERE id = ?");
+  Statement select(impl_->db, impl_->path_text,
+                   SelectCampaign(impl_->file_version) + " WHERE id = ?");
   select.Bind(1, campaign_id);
   if (!select.Step()) impl_->RequireCampaign(campaign_id);
-  return ReadCampaignRow(select);
+  return ReadCampaignRow(select, impl_->file_version);
 }
 
 std::vector<CampaignRecord> TrialDatabase::Campaigns() const {
-  Statement select(impl_->db, impl_->path_text, std::string(kSelectCampaign) + " ORDER BY id");
+  Statement select(impl_->db, impl_->path_text,
+                   SelectCampaign(impl_->file_version) + " ORDER BY id");
   std::vector<CampaignRecord> campaigns;
-  while (select.Step()) campaigns.push_back(ReadCampaignRow(select));
+  while (select.Step()) campaigns.push_back(ReadCampaignRow(select, impl_->file_version));
   return campaigns;
+}
+
+std::vector<CampaignFile> TrialDatabase::CampaignFiles(std::int64_t campaign_id) const {
+  impl_->RequireCampaign(campaign_id);
+  std::vector<CampaignFile> files;
+  if (impl_->file_version < 2) return files;
+  Statement select(impl_->db, impl_->path_text,
+                   "SELECT role, path, content, sha256 FROM campaign_files WHERE campaign_id = ? "
+                   "ORDER BY ordinal");
+  select.Bind(1, campaign_id);
+  while (select.Step()) {
+    files.push_back(CampaignFile{select.Text(0), select.Text(1), select.Blob(2), select.Text(3)});
+  }
+  return files;
+}
+
+TrialSamples TrialDatabase::ReadSamples(std::int64_t campaign_id, int trial_index) const {
+  TrialSamples samples;
+  if (impl_->file_version < 2) return samples;
+  Statement select(impl_->db, impl_->path_text,
+                   "SELECT s.channel, s.encoding, s.fields, s.sample_count, s.data, c.sample_rate "
+                   "FROM trial_samples s JOIN campaigns c ON c.id = s.campaign_id WHERE "
+                   "s.campaign_id = ?1 AND s.trial_index = ?2 ORDER BY s.ordinal");
+  select.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+  while (select.Step()) {
+    SampleChannel channel;
+    channel.name = select.Text(0);
+    channel.type = select.Text(1) == "zlib-f64-columns" ? SampleChannel::Type::kFloat64
+                                                        : SampleChannel::Type::kFloat32;
+    const std::string fields = select.Text(2);
+    for (std::size_t start = 0; start <= fields.size();) {
+      const std::size_t comma = std::min(fields.find(',', start), fields.size());
+      if (comma > start) channel.fields.push_back(fields.substr(start, comma - start));
+      start = comma + 1;
+    }
+    channel.count = select.Int(3);
+    const std::string where = impl_->path_text + ": campaign " + std::to_string(campaign_id) +
+                              " trial " + std::to_string(trial_index) + " channel " + channel.name +
+                              ": ";
+    if (channel.count < 0 || channel.count > (std::int64_t{1} << 28)) {
+      throw TrialDatabaseError(Kind::kSqlite, where + "implausible sample count");
+    }
+    try {
+      channel.data = DecompressSampleData(
+          select.Blob(4),
+          channel.fields.size() * static_cast<std::size_t>(channel.count) * channel.value_bytes());
+    } catch (const std::runtime_error& error) {
+      throw TrialDatabaseError(Kind::kSqlite, where + error.what());
+    }
+    samples.rate_hz = select.Real(5);
+    samples.channels.push_back(std::move(channel));
+  }
+  return samples;
+}
+
+int TrialDatabase::schema_version() const { return impl_->file_version; }
+
+std::vector<std::string> TrialDatabase::MissingFeatures() const {
+  std::vector<std::string> missing;
+  const int version = impl_->file_version;
+  if (version < 2) {
+    missing.push_back(
+        "campaign inputs by content (sortie replay; --resume's full comparison): schema 2");
+    missing.push_back("trial samples (sortie replay, export, plot): schema 2");
+  }
+  return missing;
 }
 
 std::optional<std::int64_t> TrialDatabase::LatestCampaign() const {
@@ -714,11 +949,35 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
           .Bind(11, m.samples);
       impl.insert_tracking->Run();
     }
+
+    Statement& samples = *impl.insert_samples;
+    std::string fields, compressed;
+    for (std::size_t i = 0; i < result.samples.channels.size(); ++i) {
+      const SampleChannel& channel = result.samples.channels[i];
+      fields.clear();
+      for (const std::string& field : channel.fields) {
+        if (!fields.empty()) fields += ',';
+        fields += field;
+      }
+      compressed = CompressSampleData(channel.data);
+      samples.Bind(1, campaign_id)
+          .Bind(2, static_cast<std::int64_t>(trial_index))
+          .Bind(3, std::string_view(channel.name))
+          .Bind(4, static_cast<std::int64_t>(i))
+          .Bind(5, std::string_view(channel.type == SampleChannel::Type::kFloat64
+                                        ? "zlib-f64-columns"
+                                        : "zlib-f32-columns"))
+          .Bind(6, std::string_view(fields))
+          .Bind(7, channel.count)
+          .BindBlob(8, compressed);
+      samples.Run();
+    }
     impl.commit->Run();
   } catch (...) {
     // Nothing of a failed trial stays. Bindings may point into `result`: clear them.
-    for (Statement* s : {impl.insert_trial.get(), impl.insert_transition.get(),
-                         impl.insert_pick.get(), impl.insert_tracking.get()}) {
+    for (Statement* s :
+         {impl.insert_trial.get(), impl.insert_transition.get(), impl.insert_pick.get(),
+          impl.insert_tracking.get(), impl.insert_samples.get()}) {
       s->Reset();
     }
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -811,6 +1070,7 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
                                    tracking.Real(3), tracking.Real(4), tracking.Real(5),
                                    tracking.Real(6), tracking.Real(7), tracking.Int(8)};
     }
+    r.samples = ReadSamples(campaign_id, trial_index);
     impl.Exec("COMMIT", "reading a trial");
     return stored;
   } catch (...) {

@@ -27,8 +27,9 @@
 namespace sortie::app {
 
 // The schema this build writes (PRAGMA user_version). Older versions are migrated on open for
-// writing; newer ones are refused.
-inline constexpr int kTrialDatabaseSchemaVersion = 1;
+// writing, read as they are when opened read-only (MissingFeatures() says what they lack); newer
+// ones are refused. 1: sortie 0.1; 2: campaigns by content, trial samples (issues 17, 21).
+inline constexpr int kTrialDatabaseSchemaVersion = 2;
 // PRAGMA application_id of a sortie database: "SRTI" as a big-endian 32-bit integer.
 inline constexpr std::int32_t kTrialDatabaseApplicationId = 0x53525449;
 
@@ -52,6 +53,17 @@ class TrialDatabaseError : public std::runtime_error {
   Kind kind_;
 };
 
+// One input file of a campaign, by content (table campaign_files). `path` is the absolute,
+// canonical path it was read from, so that the files' relative references (imports, the world's
+// OctoMap) resolve the same way when replay writes them out again under another root.
+struct CampaignFile {
+  std::string role;  // "mission", "import", "world", "octomap", "faults", "events"
+  std::string path;
+  std::string content;
+  std::string sha256;  // filled by CreateCampaign / read back; ignored in a spec
+  friend bool operator==(const CampaignFile&, const CampaignFile&) = default;
+};
+
 // What a campaign is, as given by `sortie run`. Text fields are stored verbatim; hashes are
 // computed by CreateCampaign (SHA-256, hex, so `sha256sum mission.sm` matches).
 struct CampaignSpec {
@@ -67,6 +79,15 @@ struct CampaignSpec {
   std::string controller;      // e.g. "acceleration", "mpc"
   std::string sortie_version;  // "" = this build's version
   std::string notes;
+  // Schema 2: everything else that decides the results, so that `sortie replay` needs nothing
+  // but the database.
+  std::vector<CampaignFile> files;  // mission first, then imports, world, octomap, faults, events
+  double max_time = 900.0;          // s of simulated time per trial (--max-time)
+  std::string controller_config;    // the tracker's configuration ("" = this build's defaults)
+  std::string parameters;           // JSON object of the other run parameters (docs/database.md)
+  double sample_rate = 0.0;         // Hz of the trials' samples; 0: none (--samples off)
+  std::string sortie_source;        // "" = this build's SortieSourceHash()
+  // The campaign is recorded by content (content_recorded = 1) iff `files` is not empty.
 };
 
 // A campaign as stored.
@@ -87,6 +108,14 @@ struct CampaignRecord {
   std::string controller;
   std::string sortie_version;
   std::string notes;
+  // Schema 2 (defaults for a campaign of a version-1 file: content_recorded false, max_time 0).
+  double max_time = 0.0;
+  std::string controller_config;
+  std::string parameters;
+  double sample_rate = 0.0;
+  std::string sortie_source;
+  std::string inputs_hash;  // SHA-256 over every file's role, path and SHA-256 (see .cc)
+  bool content_recorded = false;
 };
 
 // The seed of trial `trial_index` of a campaign seeded with `campaign_seed`: consecutive, so trial
@@ -162,6 +191,18 @@ class TrialDatabase {
   std::vector<FailureModeCount> FailureModes(std::int64_t campaign_id) const;  // most first
   std::vector<PickRecord> Picks(std::int64_t campaign_id) const;  // by trial, then pick order
   std::vector<TrackingMetrics> Tracking(std::int64_t campaign_id) const;  // by trial index
+
+  // The input files of a campaign, in order (empty for a version-1 campaign).
+  std::vector<CampaignFile> CampaignFiles(std::int64_t campaign_id) const;
+  // The samples of a trial (empty when the trial has none or the file predates them). Throws
+  // TrialDatabaseError (kSqlite) for a damaged samples row.
+  TrialSamples ReadSamples(std::int64_t campaign_id, int trial_index) const;
+
+  // The file's schema version: kTrialDatabaseSchemaVersion, or older when opened read-only.
+  int schema_version() const;
+  // What this file cannot do because of its schema version, one line each ("" lines never);
+  // empty for a current file. E.g. "campaign inputs by content (sortie replay): schema 2".
+  std::vector<std::string> MissingFeatures() const;
 
   // `PRAGMA integrity_check`: "ok" or sqlite's list of problems.
   std::string IntegrityCheck() const;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/robot/robot_metrics.h"
+#include "app/trials/trial_samples.h"
 #include "dsl/trace.h"
 
 namespace sortie::app {
@@ -113,6 +114,7 @@ struct TrialResult {
   double sim_time = 0.0;                    // s of simulated (mission-clock) time
   double wall_time = 0.0;                   // s of wall time; Campaign measures and sets it
   std::vector<dsl::TraceRecord> trace;      // every engine record, in sequence order
+  TrialSamples samples;                     // time series (`--samples`); empty when off
   // Not stored in the trial database (trace and picks say the same to a reader):
   std::string final_state;                   // the engine's state when the trial ended
   TrialEnd end = TrialEnd::kTimeout;         // why the runner stopped it

@@ -8,6 +8,7 @@
 
 #include "app/behaviours/behaviour_library.h"
 #include "app/trials/pick_observer.h"
+#include "app/trials/sample_recorder.h"
 #include "app/trials/trial_verdict.h"
 #include "base/check.h"
 #include "dsl/clock.h"
@@ -68,6 +69,10 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   };
   const std::int64_t control_every = every(setup.robot.control_rate_hz);
   const std::int64_t tick_every = every(model.tick_hz);
+  std::unique_ptr<SampleRecorder> samples;
+  if (setup.sample_rate_hz > 0.0) {
+    samples = std::make_unique<SampleRecorder>(setup.sample_rate_hz, step, setup.world);
+  }
 
   int last_state = engine->state();
   bool flew = false;
@@ -79,6 +84,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
     const double now = hardware.time();
     clock.Set(now);
     if (n % control_every == 0) robot.Update(now);
+    if (samples && samples->Due(n)) samples->Record(now, robot, hardware);
     if (n % tick_every != 0) continue;
 
     if (setup.realtime_factor > 0.0) {
@@ -132,6 +138,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   result.tracking = robot.tracking_metrics();
   result.trackers = robot.tracker_usage();
   result.final_state = engine->state_name();
+  if (samples) result.samples = samples->Finish();
   for (const hw::sim::FaultRecord& fault : hardware.faults().Log()) {
     if (fault.started) {
       result.faults_injected.push_back(std::string(hw::sim::FaultName(fault.kind)) + ": " +

@@ -58,6 +58,9 @@ struct TrialSetup {
   // as the wall clock (1: real time); 0: as fast as the machine goes.
   double realtime_factor = 0.0;
   TrialWatcher* watcher = nullptr;  // not owned; e.g. the live console (--monitor)
+  // `--samples RATE`: record the trial's time series (app/trials/sample_recorder.h) into
+  // TrialResult::samples at this many Hz of simulated time; 0: none. Never changes the trial.
+  double sample_rate_hz = 0.0;
 };
 
 // Throws sortie::InputError (base/check.h) for a setup the user's choices cannot run (msm asked

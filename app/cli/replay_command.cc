@@ -1,0 +1,83 @@
+// `sortie replay DB [TRIAL]`: runs stored trials again from the database alone and compares them
+// with what was stored, bit for bit (app/cli/trial_replay.h). Exit 0 when every replay is
+// identical, 1 when one diverges, 2 for bad input or a trial that cannot be replayed.
+#include <charconv>
+#include <ostream>
+
+#include "app/cli/command_options.h"
+#include "app/cli/trial_replay.h"
+#include "app/trials/trial_database.h"
+
+namespace sortie::app {
+
+namespace po = boost::program_options;
+
+int ReplayCommand(const CommandContext& context) {
+  po::options_description options("options");
+  options.add_options()("db", po::value<std::string>(), "trial database file")(
+      "trial", po::value<int>(), "trial index within the campaign (0-based)")(
+      "campaign", po::value<std::int64_t>(), "campaign id (default: the latest)")(
+      "all", "replay every stored trial of the campaign");
+  po::positional_options_description positional;
+  positional.add("db", 1).add("trial", 1);
+  const auto parsed = ParseCommandOptions(context, "replay", "DB [TRIAL] [--campaign ID] [--all]",
+                                          options, positional);
+  if (!parsed) return kExitUsage;
+  if (parsed->help) return kExitOk;
+  const po::variables_map& values = parsed->values;
+  if (values.count("db") == 0 || (values.count("trial") == 0) == (values.count("all") == 0)) {
+    context.err << "sortie replay: give a database and either a TRIAL index or --all\n";
+    return kExitUsage;
+  }
+  const std::string db_path = values["db"].as<std::string>();
+  try {
+    TrialDatabase::Options read_only;
+    read_only.mode = TrialDatabase::Mode::kReadOnly;
+    const TrialDatabase database(db_path, read_only);
+    for (const std::string& missing : database.MissingFeatures()) {
+      context.err << "sortie replay: " << db_path << " (schema " << database.schema_version()
+                  << ") lacks " << missing << "\n";
+    }
+    const std::int64_t campaign_id = values.count("campaign")
+                                         ? values["campaign"].as<std::int64_t>()
+                                         : database.LatestCampaign().value_or(0);
+    if (campaign_id == 0) {
+      context.err << "sortie replay: " << db_path << ": no campaign\n";
+      return kExitUsage;
+    }
+    std::vector<int> trials;
+    if (values.count("all")) {
+      trials = database.FinishedTrials(campaign_id);
+    } else {
+      trials.push_back(values["trial"].as<int>());
+    }
+    int diverged = 0;
+    for (const int trial : trials) {
+      const ReplayReport report = ReplayStoredTrial(database, campaign_id, trial);
+      context.out << "campaign " << campaign_id << " trial " << trial << ": ";
+      if (!report.runnable) {
+        context.out << "cannot replay\n";
+        context.err << "sortie replay: " << report.problem << "\n";
+        return kExitUsage;
+      }
+      for (const std::string& mismatch : report.mismatches) {
+        context.out << "\n  mismatch: " << mismatch;
+      }
+      if (!report.mismatches.empty()) context.out << "\n  ";
+      if (report.identical) {
+        context.out << "identical (" << report.trace_records << " trace records, " << report.samples
+                    << " samples)\n";
+      } else {
+        ++diverged;
+        context.out << "DIVERGES at " << report.divergence << "\n";
+      }
+      if (!report.mismatches.empty()) ++diverged;
+    }
+    return diverged == 0 ? kExitOk : kExitFailure;
+  } catch (const TrialDatabaseError& error) {
+    context.err << "sortie replay: " << error.what() << "\n";
+    return kExitUsage;
+  }
+}
+
+}  // namespace sortie::app

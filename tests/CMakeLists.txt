@@ -75,4 +75,16 @@ add_test(NAME mavlink_node_conformance
                  "$<TARGET_FILE:mavlink_peer_codec>" "${CMAKE_CURRENT_BINARY_DIR}/peer_mavlink")
 set_tests_properties(mavlink_node_conformance PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# Issue 21: replay from the database alone on the real binary, and the MCAP export read by
+# @mcap/core (npm, committed lock file; skipped without node).
+add_test(NAME Replay.TwentyTrialsBothEnginesBothTrackersAreIdenticalAndAnEditedImportIsReported
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/replay_test.sh" "$<TARGET_FILE:sortie>"
+                 "${PROJECT_SOURCE_DIR}")
+set_tests_properties(Replay.TwentyTrialsBothEnginesBothTrackersAreIdenticalAndAnEditedImportIsReported
+                     PROPERTIES TIMEOUT 1500)
+add_test(NAME mcap_export_node_reader
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/peer/mcap/run_mcap_test.sh" "$<TARGET_FILE:sortie>"
+                 "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/peer_mcap")
+set_tests_properties(mcap_export_node_reader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 add_subdirectory(console)  # the live console's tests and Node peers (issue 20)

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# `sortie replay` on the real binary and database (issue 21): 20 seeded trials — both engines,
+# both trackers, with and without faults — each replayed from the database alone, bit for bit
+# identical; samples on or off do not change a trial; an imported mission file edited in the
+# database is reported as a mismatch (exit 1); a version-1 database says what it lacks (exit 2).
+# Usage: replay_test.sh SORTIE_BINARY SOURCE_DIR
+set -euo pipefail
+sortie=$1
+source_dir=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+mission=$source_dir/missions/pick_place.mission
+faults=$source_dir/missions/faults/thesis_mix.toml
+db=$dir/replay.db
+
+# Four campaigns of five trials: every engine and every tracker with and without faults.
+run() {  # run SEED ENGINE CONTROLLER [--faults FILE]
+  local seed=$1 engine=$2 controller=$3
+  shift 3
+  local status=0
+  "$sortie" run "$mission" --trials 5 --jobs 2 --seed "$seed" --max-time 120 --db "$db" \
+    --engine "$engine" --controller "$controller" "$@" > "$dir/run.out" 2>&1 || status=$?
+  [ "$status" -le 1 ] || fail "run $seed $engine $controller: exit $status: $(cat "$dir/run.out")"
+}
+run 100 interp acceleration --faults "$faults"
+run 200 interp mpc
+run 300 msm acceleration
+run 400 msm mpc --faults "$faults"
+[ "$(sqlite3 "$db" "SELECT count(*) FROM trials")" -eq 20 ] || fail "expected 20 trials"
+[ "$(sqlite3 "$db" "SELECT count(DISTINCT trial_index || '/' || campaign_id) FROM trial_samples")" \
+  -eq 20 ] || fail "every trial has samples"
+
+for campaign in 1 2 3 4; do
+  status=0
+  "$sortie" replay "$db" --all --campaign "$campaign" > "$dir/replay.out" 2>&1 || status=$?
+  cat "$dir/replay.out"
+  [ "$status" -eq 0 ] || fail "replay of campaign $campaign: exit $status"
+  [ "$(grep -c ': identical (' "$dir/replay.out")" -eq 5 ] ||
+    fail "campaign $campaign: not 5 identical replays"
+  ! grep -q "mismatch" "$dir/replay.out" || fail "campaign $campaign: unexpected mismatch"
+done
+
+# Samples off: the same trial, trace for trace.
+"$sortie" run "$mission" --seed 300 --max-time 120 --engine msm --db "$dir/off.db" \
+  --samples off > /dev/null 2>&1 || true
+dump() { sqlite3 "$1" "SELECT sequence, sim_time, kind, from_state, event, to_state, reason,
+                              guards, arguments, detail FROM transitions WHERE campaign_id = $2
+                              AND trial_index = $3 ORDER BY sequence"; }
+[ "$(dump "$dir/off.db" 1 0)" = "$(dump "$db" 3 0)" ] || fail "--samples off changed the trace"
+[ "$(sqlite3 "$dir/off.db" "SELECT count(*) FROM trial_samples")" -eq 0 ] ||
+  fail "--samples off stored samples"
+
+# An imported mission file edited in the database: replay reports it and does not say identical.
+sqlite3 "$db" "UPDATE campaign_files SET content = CAST(replace(CAST(content AS TEXT),
+               'Hovering', 'Hoverin') AS BLOB) WHERE campaign_id = 1 AND role = 'import'"
+status=0
+"$sortie" replay "$db" 0 --campaign 1 > "$dir/edited.out" 2>&1 || status=$?
+cat "$dir/edited.out"
+[ "$status" -ne 0 ] || fail "the edited import replayed with exit 0"
+grep -q "mismatch: import .*uav_basic.mission: its content in the database does not match" \
+  "$dir/edited.out" || fail "the edited import was not reported"
+
+# A version-1 database (no inputs by content): refused with what it lacks.
+sqlite3 "$dir/v1.db" < /dev/null
+"$sortie" run "$mission" --seed 1 --max-time 5 --db "$dir/v1.db" > /dev/null 2>&1 || true
+sqlite3 "$dir/v1.db" "UPDATE campaigns SET content_recorded = 0"
+status=0
+"$sortie" replay "$dir/v1.db" 0 > "$dir/v1.out" 2>&1 || status=$?
+[ "$status" -eq 2 ] || fail "a campaign without content: exit $status, expected 2"
+grep -q "did not record its inputs by content" "$dir/v1.out" || fail "$(cat "$dir/v1.out")"
+echo "PASS: 20 identical replays, samples neutral, edited import reported"

@@ -414,22 +414,32 @@ std::string PickTimeHistogramSvg(const std::vector<CampaignStatistics>& campaign
 }
 
 std::string TrackingErrorSvg(const std::vector<CampaignStatistics>& campaigns) {
-  std::vector<std::string> categories;
-  for (const AxisDefinition& axis : kAxes) {
-    categories.push_back(std::string(axis.axis) + " (" + axis.unit + ")");
-  }
-  std::vector<ErrorBarSeries> series;
-  for (const CampaignStatistics& s : campaigns) {
-    ErrorBarSeries bars{CampaignLabel(s.campaign), {}, {}, {}};
-    for (const AxisError& e : s.errors) {
-      bars.values.push_back(e.mean);
-      bars.lows.push_back(e.interval95.low);
-      bars.highs.push_back(e.interval95.high);
+  // One panel per unit (issue 21): position in m, yaw in rad, velocity in m/s.
+  std::vector<ErrorBarPanel> panels;
+  for (std::size_t a = 0; a < std::size(kAxes); ++a) {
+    const std::string unit = kAxes[a].unit;
+    if (panels.empty() || panels.back().y_label.find("(" + unit + ")") == std::string::npos) {
+      panels.push_back({unit == "m"     ? "position"
+                        : unit == "rad" ? "yaw"
+                                        : "velocity",
+                        "mean absolute error (" + unit + ")",
+                        {},
+                        {}});
+      for (const CampaignStatistics& s : campaigns) {
+        panels.back().series.push_back({CampaignLabel(s.campaign), {}, {}, {}});
+      }
     }
-    series.push_back(std::move(bars));
+    ErrorBarPanel& panel = panels.back();
+    panel.categories.push_back(kAxes[a].axis);
+    for (std::size_t c = 0; c < campaigns.size(); ++c) {
+      if (a >= campaigns[c].errors.size()) continue;
+      const AxisError& e = campaigns[c].errors[a];
+      panel.series[c].values.push_back(e.mean);
+      panel.series[c].lows.push_back(e.interval95.low);
+      panel.series[c].highs.push_back(e.interval95.high);
+    }
   }
-  return ErrorBarFigureSvg("Mean absolute tracking error per axis (Figure 6.10)", categories,
-                           "mean absolute error", series);
+  return ErrorBarFigureSvg("Mean absolute tracking error per axis (Figure 6.10)", panels);
 }
 
 }  // namespace sortie::app

@@ -831,6 +831,8 @@ TrialSamples TrialDatabase::ReadSamples(std::int64_t campaign_id, int trial_inde
   return samples;
 }
 
+std::string_view TrialDatabaseSchemaV1Sql() { return kSchemaV1Sql; }
+
 int TrialDatabase::schema_version() const { return impl_->file_version; }
 
 std::vector<std::string> TrialDatabase::MissingFeatures() const {

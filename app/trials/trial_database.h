@@ -212,6 +212,10 @@ class TrialDatabase {
   std::unique_ptr<Impl> impl_;
 };
 
+// The schema text of version 1 exactly as sortie 0.1 created it (tables and views; the meta rows
+// and pragmas aside), so that tests can make a real version-1 file and open it.
+std::string_view TrialDatabaseSchemaV1Sql();
+
 // Encoding helpers, shared with the statistics' JSON output and tested on their own.
 std::string Sha256Hex(std::string_view data);
 std::string JsonString(std::string_view text);  // a quoted, escaped JSON string

@@ -25,6 +25,15 @@ std::string ShortestText(double value) {
   return error == std::errc() ? std::string(buffer.data(), end) : std::string("?");
 }
 
+// A float32 value in its own shortest form ("0.21", not the double 0.2099999...).
+std::string ValueText(double value, SampleChannel::Type type) {
+  if (type == SampleChannel::Type::kFloat64) return ShortestText(value);
+  std::array<char, 32> buffer;
+  const auto [end, error] =
+      std::to_chars(buffer.data(), buffer.data() + buffer.size(), static_cast<float>(value));
+  return error == std::errc() ? std::string(buffer.data(), end) : std::string("?");
+}
+
 }  // namespace
 
 double SampleChannel::At(std::size_t field, std::int64_t sample) const {
@@ -180,8 +189,9 @@ std::optional<SampleDivergence> FirstSampleDivergence(const TrialSamples& stored
         const double x = a.At(field, sample);
         const double y = b.At(field, sample);
         if (std::bit_cast<std::uint64_t>(x) != std::bit_cast<std::uint64_t>(y)) {
-          return SampleDivergence{time_at(sample), a.name,          a.fields[field],
-                                  sample,          ShortestText(x), ShortestText(y)};
+          return SampleDivergence{time_at(sample),      a.name,
+                                  a.fields[field],      sample,
+                                  ValueText(x, a.type), ValueText(y, a.type)};
         }
       }
     }

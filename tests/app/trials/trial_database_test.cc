@@ -119,15 +119,15 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
   TempDirectory dir("schema");
   const auto path = dir / "sortie.db";
   { TrialDatabase database(path); }
-  EXPECT_EQ(Sql(path, "PRAGMA user_version"), "1\n");
+  EXPECT_EQ(Sql(path, "PRAGMA user_version"), "2\n");
   EXPECT_EQ(Sql(path, "PRAGMA application_id"), std::to_string(kTrialDatabaseApplicationId) + "\n");
   EXPECT_EQ(Sql(path, "PRAGMA journal_mode"), "wal\n");
   EXPECT_EQ(Sql(path, "SELECT key, value FROM meta WHERE key != 'created_by' ORDER BY key"),
-            "application|sortie\nschema_version|1\n");
+            "application|sortie\nschema_version|2\n");
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
-      "campaign_summary\ncampaigns\nfailure_modes\nmeta\npick_times\npicks\nrejections\n"
-      "tracking\ntracking_summary\ntransitions\ntrials\n");
+      "campaign_files\ncampaign_summary\ncampaigns\nfailure_modes\nmeta\npick_times\npicks\n"
+      "rejections\ntracking\ntracking_summary\ntransitions\ntrial_samples\ntrials\n");
 }
 
 TEST(TrialDatabase, ReopeningKeepsEverythingAndCampaignIdsCount) {
@@ -306,11 +306,11 @@ TEST(TrialDatabase, NewerSchemaIsRefusedAndLeftUntouched) {
     TrialDatabase database(path);
     database.CreateCampaign(TestCampaignSpec(1, 0));
   }
-  Sql(path, "PRAGMA user_version = 2");
+  Sql(path, "PRAGMA user_version = 3");
   const std::string bytes = FileBytes(path);
   std::string message;
   EXPECT_EQ(ErrorKindOf([&] { TrialDatabase database(path); }, &message), Kind::kNewerSchema);
-  EXPECT_NE(message.find("schema version 2"), std::string::npos) << message;
+  EXPECT_NE(message.find("schema version 3"), std::string::npos) << message;
   EXPECT_EQ(
       ErrorKindOf([&] { TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly}); }),
       Kind::kNewerSchema);

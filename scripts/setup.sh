@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libbullet-dev libfcl-dev liboctomap-dev libtomlplusplus-dev
   libsqlite3-dev sqlite3
   nlohmann-json3-dev libssl-dev  # app/trials: JSON read back from the database, SHA-256 (EVP, also MAVLink signing)
+  zlib1g-dev  # app/trials: the trial samples' BLOBs; app/cli: MCAP CRC-32 (issue 21)
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev  # tests/peer: the Ipopt peer of the DDP MPC (optional at build time)
   libopencv-dev libopencv-contrib-dev  # hw/camera: VideoCapture, calib3d, cv::aruco (~650 MB)

@@ -61,12 +61,39 @@ cat "$dir/edited.out"
 grep -q "mismatch: import .*uav_basic.mission: its content in the database does not match" \
   "$dir/edited.out" || fail "the edited import was not reported"
 
-# A version-1 database (no inputs by content): refused with what it lacks.
-sqlite3 "$dir/v1.db" < /dev/null
-"$sortie" run "$mission" --seed 1 --max-time 5 --db "$dir/v1.db" > /dev/null 2>&1 || true
-sqlite3 "$dir/v1.db" "UPDATE campaigns SET content_recorded = 0"
+# A campaign that did not record its inputs: refused (exit 2), saying so.
+"$sortie" run "$mission" --seed 1 --max-time 5 --db "$dir/bare.db" > /dev/null 2>&1 || true
+cp "$dir/bare.db" "$dir/v1.db"
+sqlite3 "$dir/bare.db" "UPDATE campaigns SET content_recorded = 0"
+status=0
+"$sortie" replay "$dir/bare.db" 0 > "$dir/bare.out" 2>&1 || status=$?
+[ "$status" -eq 2 ] || fail "a campaign without content: exit $status, expected 2"
+grep -q "did not record its inputs by content" "$dir/bare.out" || fail "$(cat "$dir/bare.out")"
+
+# The same file taken back to schema 1 (version 2's additions dropped): it still opens, says what
+# it lacks, and is not written by replay, plot, export or stats.
+for column in max_time controller_config parameters sample_rate sortie_source inputs_hash \
+              content_recorded; do
+  sqlite3 "$dir/v1.db" "ALTER TABLE campaigns DROP COLUMN $column"
+done
+sqlite3 "$dir/v1.db" "DROP TABLE campaign_files; DROP TABLE trial_samples;
+                      UPDATE meta SET value = '1' WHERE key = 'schema_version';
+                      PRAGMA user_version = 1; PRAGMA journal_mode = DELETE" > /dev/null
+before=$(sha256sum "$dir/v1.db")
 status=0
 "$sortie" replay "$dir/v1.db" 0 > "$dir/v1.out" 2>&1 || status=$?
-[ "$status" -eq 2 ] || fail "a campaign without content: exit $status, expected 2"
-grep -q "did not record its inputs by content" "$dir/v1.out" || fail "$(cat "$dir/v1.out")"
-echo "PASS: 20 identical replays, samples neutral, edited import reported"
+cat "$dir/v1.out"
+[ "$status" -eq 2 ] || fail "a version-1 database: replay exit $status, expected 2"
+grep -q "(schema 1) lacks campaign inputs by content" "$dir/v1.out" || fail "no 'lacks' line"
+grep -q "(schema 1) lacks trial samples" "$dir/v1.out" || fail "no 'lacks samples' line"
+status=0
+"$sortie" plot "$dir/v1.db" 0 -o "$dir/v1plots" > "$dir/v1plot.out" 2>&1 || status=$?
+[ "$status" -eq 2 ] && grep -q "schema predates them" "$dir/v1plot.out" ||
+  fail "plot on a version-1 database: exit $status: $(cat "$dir/v1plot.out")"
+status=0
+"$sortie" export "$dir/v1.db" 0 -o "$dir/v1.mcap" > "$dir/v1export.out" 2>&1 || status=$?
+[ "$status" -eq 2 ] && grep -q "database schema 1" "$dir/v1export.out" ||
+  fail "export on a version-1 database: exit $status: $(cat "$dir/v1export.out")"
+"$sortie" stats "$dir/v1.db" > /dev/null || fail "stats on a version-1 database"
+[ "$(sha256sum "$dir/v1.db")" = "$before" ] || fail "reading the version-1 file changed it"
+echo "PASS: 20 identical replays, samples neutral, edited import reported, version 1 read"

@@ -392,7 +392,7 @@ int RunCommand(const CommandContext& context) {
         return kExitUsage;
       }
       controller = recorded;
-      if (record.content_recorded) setup.sample_rate_hz = record.sample_rate;
+      setup.sample_rate_hz = record.sample_rate;  // as the campaign's other trials (0: none)
     } else {
       CampaignSpec spec;
       spec.mission_name = setup.model->name;

@@ -93,9 +93,14 @@ TEST(TrialDatabaseVersion1, IsMigratedInPlaceForWritingAndKeepsItsRows) {
     EXPECT_EQ(old.trial_count, 2);
     TrialResult result;
     result.outcome = TrialOutcome::kSuccess;
+    database.WriteTrial(1, 1, 8, result);  // the old campaign goes on (it records no samples)
+    EXPECT_EQ(database.FinishedTrials(1), (std::vector<int>{0, 1}));
+    CampaignSpec spec = TestCampaignSpec(1, 0);
+    spec.sample_rate = 50.0;
+    const std::int64_t id = database.CreateCampaign(spec);
     result.samples = TwoChannelSamples();
-    database.WriteTrial(1, 1, 8, result);
-    EXPECT_EQ(database.ReadSamples(1, 1), result.samples);
+    database.WriteTrial(id, 0, 0, result);
+    EXPECT_EQ(database.ReadSamples(id, 0), result.samples);
   }
   EXPECT_EQ(Sql(path, "PRAGMA user_version"), "2\n");
   EXPECT_EQ(Sql(path, "SELECT value FROM meta WHERE key = 'schema_version'"), "2\n");
@@ -162,10 +167,11 @@ TEST(TrialSamples, RoundTripBitForBitThroughTheDatabaseIncludingNaN) {
   EXPECT_EQ(pose->count, 100);
   EXPECT_TRUE(std::isnan(pose->At(1, 49)));
   EXPECT_EQ(pose->At(0, 9), static_cast<float>(std::sin(1.0)));
-  // Stored compressed: smaller than the raw columns for this smooth series.
-  EXPECT_LT(std::stoul(Sql(dir / "sortie.db",
-                           "SELECT length(data) FROM trial_samples WHERE channel = 'time'")),
-            800u);
+  // The documented row format: fields as "name:unit" text, the count, the encoding.
+  EXPECT_EQ(Sql(dir / "sortie.db",
+                "SELECT channel, ordinal, encoding, fields, sample_count FROM trial_samples ORDER "
+                "BY ordinal"),
+            "time|0|zlib-f64-columns|t:s|100\npose|1|zlib-f32-columns|x:m,yaw:rad|100\n");
 }
 
 TEST(TrialSamples, FirstDivergenceNamesTimeChannelFieldAndBothValues) {

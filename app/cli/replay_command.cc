@@ -5,6 +5,7 @@
 #include <ostream>
 
 #include "app/cli/command_options.h"
+#include "app/cli/console_watcher.h"
 #include "app/cli/trial_replay.h"
 #include "app/trials/trial_database.h"
 
@@ -17,7 +18,11 @@ int ReplayCommand(const CommandContext& context) {
   options.add_options()("db", po::value<std::string>(), "trial database file")(
       "trial", po::value<int>(), "trial index within the campaign (0-based)")(
       "campaign", po::value<std::int64_t>(), "campaign id (default: the latest)")(
-      "all", "replay every stored trial of the campaign");
+      "all", "replay every stored trial of the campaign")(
+      "monitor", po::value<std::string>(),
+      "serve the live console on [ADDR:]PORT while replaying (docs/console.md)")(
+      "realtime", po::value<double>()->implicit_value(1.0),
+      "pace the replay against the wall clock, FACTOR times real time (default 1)");
   po::positional_options_description positional;
   positional.add("db", 1).add("trial", 1);
   const auto parsed = ParseCommandOptions(context, "replay", "DB [TRIAL] [--campaign ID] [--all]",
@@ -30,6 +35,29 @@ int ReplayCommand(const CommandContext& context) {
     return kExitUsage;
   }
   const std::string db_path = values["db"].as<std::string>();
+  ReplayOptions replay_options;
+  if (values.count("realtime")) {
+    replay_options.realtime_factor = values["realtime"].as<double>();
+    if (!(replay_options.realtime_factor > 0.0) || replay_options.realtime_factor > 1000.0) {
+      context.err << "sortie replay: --realtime FACTOR must be in (0, 1000], got "
+                  << replay_options.realtime_factor << "\n";
+      return kExitUsage;
+    }
+  }
+  if (values.count("monitor")) {
+    std::string error;
+    const auto address = ParseMonitorAddress(values["monitor"].as<std::string>(), &error);
+    if (!address) {
+      context.err << "sortie replay: " << error << "\n";
+      return kExitUsage;
+    }
+    replay_options.make_watcher = [&context, address = *address](
+                                      const dsl::MissionModel& model,
+                                      const dsl::Vocabulary& vocabulary) {
+      return std::unique_ptr<TrialWatcher>(
+          std::make_unique<ConsoleWatcher>(address, model, vocabulary, context.out, context.err));
+    };
+  }
   try {
     TrialDatabase::Options read_only;
     read_only.mode = TrialDatabase::Mode::kReadOnly;
@@ -53,7 +81,7 @@ int ReplayCommand(const CommandContext& context) {
     }
     int diverged = 0;
     for (const int trial : trials) {
-      const ReplayReport report = ReplayStoredTrial(database, campaign_id, trial);
+      const ReplayReport report = ReplayStoredTrial(database, campaign_id, trial, replay_options);
       context.out << "campaign " << campaign_id << " trial " << trial << ": ";
       if (!report.runnable) {
         context.out << "cannot replay\n";

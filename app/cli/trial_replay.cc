@@ -80,7 +80,7 @@ std::string SummaryDifference(const TrialResult& a, const TrialResult& b) {
 }  // namespace
 
 ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campaign_id,
-                               int trial_index) {
+                               int trial_index, const ReplayOptions& options) {
   ReplayReport report;
   const CampaignRecord campaign = database.ReadCampaign(campaign_id);
   const std::optional<StoredTrial> stored = database.ReadTrial(campaign_id, trial_index);
@@ -183,8 +183,12 @@ ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campa
   }
   setup.operator_script = std::move(*script);
 
+  setup.realtime_factor = options.realtime_factor;
+  std::unique_ptr<TrialWatcher> watcher;
   TrialResult replayed;
   try {
+    if (options.make_watcher) watcher = options.make_watcher(*setup.model, *setup.vocabulary);
+    setup.watcher = watcher.get();
     replayed = RunTrial(setup, stored->seed);
   } catch (const std::exception& error) {
     report.problem = std::string("the replay failed: ") + error.what();

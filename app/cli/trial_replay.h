@@ -5,10 +5,15 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "app/trials/trial_database.h"
+#include "app/trials/trial_watcher.h"
+#include "dsl/mission_model.h"
+#include "dsl/vocabulary.h"
 
 namespace sortie::app {
 
@@ -25,7 +30,17 @@ struct ReplayReport {
   std::int64_t samples = 0;
 };
 
+// How the replay is watched; neither changes what it computes (a person at the console may post
+// operator events, which then show as a divergence).
+struct ReplayOptions {
+  double realtime_factor = 0.0;  // --realtime: pace against the wall clock (0: as fast as it goes)
+  // --monitor: called with the loaded mission once; returns the watcher (e.g. the live console)
+  // to attach, or null. The watcher lives until the replay returns.
+  std::function<std::unique_ptr<TrialWatcher>(const dsl::MissionModel&, const dsl::Vocabulary&)>
+      make_watcher;
+};
+
 ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campaign_id,
-                               int trial_index);
+                               int trial_index, const ReplayOptions& options = {});
 
 }  // namespace sortie::app

@@ -41,6 +41,12 @@ for campaign in 1 2 3 4; do
   ! grep -q "mismatch" "$dir/replay.out" || fail "campaign $campaign: unexpected mismatch"
 done
 
+# Watched and paced (--monitor on a free loopback port, --realtime): still identical.
+"$sortie" replay "$db" 0 --campaign 2 --realtime 1000 --monitor 127.0.0.1:0 > "$dir/watched.out" \
+  2>&1 || fail "watched replay: $(cat "$dir/watched.out")"
+grep -q "console: http://127.0.0.1:" "$dir/watched.out" || fail "no console: $(cat "$dir/watched.out")"
+grep -q ": identical (" "$dir/watched.out" || fail "watched replay: $(cat "$dir/watched.out")"
+
 # Samples off: the same trial, trace for trace.
 "$sortie" run "$mission" --seed 300 --max-time 120 --engine msm --db "$dir/off.db" \
   --samples off > /dev/null 2>&1 || true

@@ -85,6 +85,10 @@ int ReplayCommand(const CommandContext& context) {
       context.out << "campaign " << campaign_id << " trial " << trial << ": ";
       if (!report.runnable) {
         context.out << "cannot replay\n";
+        // What differs from the recording is what most likely stops it: say it first.
+        for (const std::string& mismatch : report.mismatches) {
+          context.out << "  mismatch: " << mismatch << "\n";
+        }
         context.err << "sortie replay: " << report.problem << "\n";
         return kExitUsage;
       }

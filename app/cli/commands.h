@@ -43,6 +43,9 @@ int StatsCommand(const CommandContext& context);
 int TestCommand(const CommandContext& context);
 int VehicleCommand(const CommandContext& context);  // issue 18: the simulator as a MAVLink vehicle
 int MergeCommand(const CommandContext& context);    // issue 22: join a campaign's shards
+int ReplayCommand(const CommandContext& context);   // issue 21
+int ExportCommand(const CommandContext& context);   // issue 21
+int PlotCommand(const CommandContext& context);     // issue 21
 
 // The whole command line: `sortie [--help|--version] SUBCOMMAND [ARGS...]`.
 int Main(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

@@ -2,6 +2,7 @@
 // with every input error reported (file, location, what was expected) before anything runs.
 #pragma once
 
+#include <boost/program_options/variables_map.hpp>
 #include <iosfwd>
 #include <memory>
 #include <optional>
@@ -44,9 +45,11 @@ struct LoadedRun {
 bool LoadRun(const std::string& mission_path, const std::string& world_override,
              const std::string& faults_path, std::ostream& err, LoadedRun* loaded);
 
-// `sortie run --hardware FILE` after the mission and world loaded: the pre-flight checks
-// (app/cli/run_hardware.cc). Returns the exit code; never arms.
-int RunOnHardware(const std::string& hardware_path, const LoadedRun& loaded,
+// `sortie run --hardware FILE` after the mission and world loaded: the pre-flight checks, then
+// the trial on the wall clock, logged to --db as a hardware trial (app/cli/run_hardware.cc).
+// `values` are the run command's options. Returns the exit code.
+int RunOnHardware(const std::string& hardware_path, const std::string& mission_path,
+                  const LoadedRun& loaded, const boost::program_options::variables_map& values,
                   const CommandContext& context);
 
 // Reads an operator event script (dsl/event_script.h); nullopt with "FILE:LINE: reason".

@@ -1,7 +1,10 @@
 // `sortie vehicle --world W [--endpoint udpout://127.0.0.1:14540]`: sortie's simulation of a
 // world served as a PX4-like MAVLink vehicle on the wall clock (app/hardware/vehicle_server.h),
 // until Ctrl-C or --duration. This is what `sortie run M --hardware sim_vehicle.toml` flies.
+// --faults acts on the simulated vehicle; --pilot-override-after, --drop-link-after,
+// --refuse-arming and --refuse-mode make it misbehave as a real one can (docs/hardware.md).
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <iostream>
 
@@ -26,7 +29,15 @@ int VehicleCommand(const CommandContext& context) {
       "dialect", po::value<std::string>()->default_value("px4"), "px4 or ardupilot")(
       "seed", po::value<std::uint64_t>()->default_value(1), "simulation seed")(
       "duration", po::value<double>()->default_value(0.0),
-      "stop after this many seconds (0: until Ctrl-C)");
+      "stop after this many seconds (0: until Ctrl-C)")(
+      "faults", po::value<std::string>(),
+      "fault scenario file (hw/sim/fault_scenario.h): faults act on the simulated vehicle")(
+      "pilot-override-after", po::value<double>(),
+      "the pilot flips the mode switch this many seconds after the first OFFBOARD")(
+      "drop-link-after", po::value<double>(),
+      "cut the radio link for good this many seconds after the first OFFBOARD")(
+      "refuse-arming", "deny every arming request (\"preflight checks failed\")")(
+      "refuse-mode", "deny every OFFBOARD / GUIDED request");
   const auto parsed =
       ParseCommandOptions(context, "vehicle", "--world FILE [OPTIONS]", options, {});
   if (!parsed) return kExitUsage;
@@ -44,14 +55,31 @@ int VehicleCommand(const CommandContext& context) {
     context.err << "sortie vehicle: --dialect must be px4 or ardupilot, not '" << dialect << "'\n";
     return kExitUsage;
   }
+  VehicleBehaviour behaviour;
+  for (const auto& [option, field] :
+       {std::pair{"pilot-override-after", &behaviour.pilot_override_after_s},
+        std::pair{"drop-link-after", &behaviour.drop_link_after_s}}) {
+    if (parsed->values.count(option) == 0) continue;
+    *field = parsed->values[option].as<double>();
+    if (!std::isfinite(*field) || *field < 0.0) {
+      context.err << "sortie vehicle: --" << option << " must be a number of seconds >= 0\n";
+      return kExitUsage;
+    }
+  }
+  behaviour.refuse_arming = parsed->values.count("refuse-arming") > 0;
+  behaviour.refuse_mode = parsed->values.count("refuse-mode") > 0;
   const double duration = parsed->values["duration"].as<double>();
   const std::string endpoint = parsed->values["endpoint"].as<std::string>();
   try {
     const world::WorldDescription world =
         world::LoadWorldFile(parsed->values["world"].as<std::string>());
+    hw::sim::FaultScenario faults;
+    if (parsed->values.count("faults")) {
+      faults = hw::sim::LoadFaultScenario(parsed->values["faults"].as<std::string>());
+    }
     const hw::mavlink::SteadyClock clock;
     VehicleServer server(world, parsed->values["seed"].as<std::uint64_t>(), endpoint, clock,
-                         config);
+                         config, {}, faults, behaviour);
     g_stop = false;
     std::signal(SIGINT, StopVehicle);
     std::signal(SIGTERM, StopVehicle);

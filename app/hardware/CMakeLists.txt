@@ -1,5 +1,7 @@
 # app/hardware: the hardware session of `sortie run --hardware` (configuration, connection,
-# arming checks) and `sortie vehicle`'s server (issue 18) -> hw/mavlink, hw/sim, world (toml++).
+# arming checks), the hardware trial (the mission flown on drivers on the wall clock) and
+# `sortie vehicle`'s server (issue 18) -> app/trials, hw/mavlink, hw/dynamixel, hw/sim, world.
 file(GLOB _hardware_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cc")
 sortie_library(sortie_app_hardware SOURCES ${_hardware_sources}
-               DEPS sortie_hw_mavlink sortie_hw_sim sortie_world tomlplusplus::tomlplusplus)
+               DEPS sortie_app_trials sortie_app_behaviours sortie_app_robot sortie_hw_mavlink
+                    sortie_hw_dynamixel sortie_hw_sim sortie_world tomlplusplus::tomlplusplus)

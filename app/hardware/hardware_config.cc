@@ -156,7 +156,7 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
     throw HardwareConfigError(out.str());
   }
   const Reader reader(source_name);
-  reader.CheckKeys(root, "", {"autopilot", "geofence", "arming"});
+  reader.CheckKeys(root, "", {"autopilot", "geofence", "arming", "arm", "gripper", "camera"});
   HardwareConfig config;
   config.source = source_name;
 
@@ -164,7 +164,8 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
   reader.CheckKeys(
       autopilot, "autopilot",
       {"driver", "dialect", "world_x_heading_deg", "heartbeat_timeout_s", "connect_timeout_s",
-       "setpoint_rate_hz", "thrust_scale", "signing_key_hex", "system_id", "takeoff_height_m"});
+       "setpoint_rate_hz", "thrust_scale", "signing_key_hex", "system_id", "takeoff_height_m",
+       "override_event"});
   config.autopilot_driver = *reader.String(autopilot, "autopilot", "driver", true);
   if (config.autopilot_driver.rfind("mavlink:", 0) != 0) {
     reader.Fail(
@@ -213,6 +214,9 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
     config.link.signing_key = key;
   }
 
+  config.override_event =
+      reader.String(autopilot, "autopilot", "override_event", false).value_or("");
+
   const toml::table& geofence = reader.Table(root, "geofence", true);
   reader.CheckKeys(geofence, "geofence", {"min", "max"});
   if (!reader.Node(geofence, "min") || !reader.Node(geofence, "max")) {
@@ -234,6 +238,24 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
       reader.Bool(arming, "arming", "require_local_position", true);
   config.arming.max_tilt_rad =
       reader.Number(arming, "arming", "max_tilt_deg", 10.0, 0.0, 90.0) * std::numbers::pi / 180.0;
+
+  // [arm] and [gripper]: the DYNAMIXEL configuration's own reader; its first problem is the error.
+  config.has_arm = root.contains("arm");
+  config.has_gripper = root.contains("gripper");
+  config.has_camera = root.contains("camera");
+  if (config.has_arm || config.has_gripper) {
+    std::vector<hw::dynamixel::ConfigProblem> problems;
+    config.arm_gripper = hw::dynamixel::ParseArmGripperConfig(root, problems);
+    if (!problems.empty()) {
+      std::ostringstream out;
+      out << source_name;
+      if (problems.front().line > 0) {
+        out << ":" << problems.front().line << ":" << problems.front().column;
+      }
+      out << ": " << problems.front().message;
+      throw HardwareConfigError(out.str());
+    }
+  }
   return config;
 }
 

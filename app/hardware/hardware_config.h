@@ -9,10 +9,12 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "hw/dynamixel/dynamixel_config.h"
 #include "hw/mavlink/link.h"
 #include "hw/mavlink/mavlink_autopilot.h"
 #include "hw/mavlink/transport.h"
@@ -48,6 +50,15 @@ struct HardwareConfig {
   double connect_timeout_s = 10.0;  // no heartbeat within this: exit 2 before arming
   Geofence geofence;
   ArmingChecks arming;
+  // `autopilot.override_event`: the mission event a pilot's mode switch posts ("" : none; the
+  // override is still recorded and sortie stops commanding). Checked against the mission by
+  // the run.
+  std::string override_event;
+  // [arm] and [gripper] (hw/dynamixel/dynamixel_config.h), read when either table is present.
+  bool has_arm = false;
+  bool has_gripper = false;
+  bool has_camera = false;  // [camera]: checked by `sortie check --hardware`; not flown yet
+  std::optional<hw::dynamixel::ArmGripperConfig> arm_gripper;
 };
 
 HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name);

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "hw/mavlink/clock.h"
@@ -15,12 +16,27 @@
 
 namespace sortie::app {
 
+// What the simulated vehicle is told to do besides flying (tests of the failsafes over a real
+// link, and trying a configuration's failsafes before the field). Times are seconds after the
+// vehicle first entered OFFBOARD (the computer's control); negative: never.
+struct VehicleBehaviour {
+  double pilot_override_after_s = -1.0;  // the pilot flips the mode switch
+  double drop_link_after_s = -1.0;       // the radio link is cut for good
+  bool refuse_arming = false;
+  bool refuse_mode = false;
+};
+
 class VehicleServer {
  public:
-  // Throws std::runtime_error with the endpoint's reason when it cannot be opened.
+  // Throws std::runtime_error with the endpoint's reason when it cannot be opened, and
+  // hw::sim::FaultScenarioError for faults the world cannot produce. The faults act on the
+  // simulated plant and drivers (hw/sim/fault_scenario.h); the vehicle reports what its
+  // telemetry shows (battery, attitude, position) and, as a STATUSTEXT, every change of its
+  // autopilot's health, as an autopilot's own monitors do.
   VehicleServer(world::WorldDescription world, std::uint64_t seed, const std::string& endpoint,
                 const hw::mavlink::Clock& clock, hw::mavlink::VehicleEndpointConfig config = {},
-                hw::sim::SimHardwareConfig hardware_config = {});
+                hw::sim::SimHardwareConfig hardware_config = {},
+                const hw::sim::FaultScenario& faults = {}, VehicleBehaviour behaviour = {});
 
   // Advances the simulation to the clock's time (whole world steps) and polls the endpoint.
   void Step();
@@ -36,6 +52,10 @@ class VehicleServer {
   hw::sim::SimHardware hardware_;
   double time_offset_s_;  // simulation time at clock zero
   std::unique_ptr<hw::mavlink::VehicleEndpoint> endpoint_;
+  VehicleBehaviour behaviour_;
+  std::optional<double> offboard_since_s_;  // clock time of the first OFFBOARD
+  bool overridden_ = false;
+  hw::DriverHealth reported_health_ = hw::DriverHealth::kOk;
 };
 
 }  // namespace sortie::app

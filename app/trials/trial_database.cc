@@ -165,6 +165,32 @@ SELECT campaign_id, from_state, event, reason, count(*) AS count
 FROM transitions
 WHERE kind = 'rejected'
 GROUP BY campaign_id, from_state, event, reason;
+)sql"
+// Issue 18: a trial flown on hardware (`sortie run --hardware robot.toml`) is marked by a row
+// here: the hardware file's path and text and the drivers it flew with. Created on first use
+// too (kHardwareTrialsSql), so databases made before it gain it when a hardware trial is written.
+R"sql(
+CREATE TABLE IF NOT EXISTS hardware_trials (
+  campaign_id INTEGER NOT NULL,
+  trial_index INTEGER NOT NULL,
+  hardware_path TEXT NOT NULL,
+  hardware_text TEXT NOT NULL,
+  drivers TEXT NOT NULL,
+  PRIMARY KEY (campaign_id, trial_index),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials (campaign_id, trial_index)
+);
+)sql";
+// Issue 18: the hardware_trials table alone (see the end of kSchemaSql).
+constexpr const char* kHardwareTrialsSql = R"sql(
+CREATE TABLE IF NOT EXISTS hardware_trials (
+  campaign_id INTEGER NOT NULL,
+  trial_index INTEGER NOT NULL,
+  hardware_path TEXT NOT NULL,
+  hardware_text TEXT NOT NULL,
+  drivers TEXT NOT NULL,
+  PRIMARY KEY (campaign_id, trial_index),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials (campaign_id, trial_index)
+);
 )sql";
 
 // ---------------------------------------------------------------------------------------------
@@ -1066,6 +1092,37 @@ std::string Sha256Hex(std::string_view data) {
     hex += kHex[digest[i] & 0xf];
   }
   return hex;
+}
+
+// Issue 18: hardware trials.
+void TrialDatabase::MarkHardwareTrial(std::int64_t campaign_id, int trial_index,
+                                      const HardwareTrialMark& mark) {
+  Impl& impl = *impl_;
+  impl.RequireWritable();
+  impl.Exec(kHardwareTrialsSql, "adding the hardware_trials table");
+  Statement insert(impl.db, impl.path_text,
+                   "INSERT INTO hardware_trials (campaign_id, trial_index, hardware_path, "
+                   "hardware_text, drivers) VALUES (?1, ?2, ?3, ?4, ?5)");
+  insert.Bind(1, campaign_id)
+      .Bind(2, static_cast<std::int64_t>(trial_index))
+      .Bind(3, std::string_view(mark.hardware_path))
+      .Bind(4, std::string_view(mark.hardware_text))
+      .Bind(5, std::string_view(mark.drivers));
+  insert.Run();
+}
+
+std::optional<HardwareTrialMark> TrialDatabase::ReadHardwareTrial(std::int64_t campaign_id,
+                                                                  int trial_index) const {
+  Impl& impl = *impl_;
+  if (impl.QueryInt("SELECT count(*) FROM sqlite_master WHERE name = 'hardware_trials'") == 0) {
+    return std::nullopt;
+  }
+  Statement select(impl.db, impl.path_text,
+                   "SELECT hardware_path, hardware_text, drivers FROM hardware_trials WHERE "
+                   "campaign_id = ?1 AND trial_index = ?2");
+  select.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+  if (!select.Step()) return std::nullopt;
+  return HardwareTrialMark{select.Text(0), select.Text(1), select.Text(2)};
 }
 
 }  // namespace sortie::app

@@ -118,6 +118,14 @@ struct StoredTrial {
   TrialResult result;
 };
 
+// Issue 18: what marks a trial flown on hardware (the hardware_trials table).
+struct HardwareTrialMark {
+  std::string hardware_path;  // robot.toml as given
+  std::string hardware_text;  // its full text
+  std::string drivers;        // what flew: "autopilot mavlink:udp://..., arm dynamixel ..."
+  friend bool operator==(const HardwareTrialMark&, const HardwareTrialMark&) = default;
+};
+
 class TrialDatabase {
  public:
   enum class Mode {
@@ -162,6 +170,12 @@ class TrialDatabase {
   std::vector<FailureModeCount> FailureModes(std::int64_t campaign_id) const;  // most first
   std::vector<PickRecord> Picks(std::int64_t campaign_id) const;  // by trial, then pick order
   std::vector<TrackingMetrics> Tracking(std::int64_t campaign_id) const;  // by trial index
+
+  // Issue 18: marks a written trial as flown on hardware; ReadHardwareTrial is empty for a
+  // simulated trial (or a database without hardware trials).
+  void MarkHardwareTrial(std::int64_t campaign_id, int trial_index, const HardwareTrialMark& mark);
+  std::optional<HardwareTrialMark> ReadHardwareTrial(std::int64_t campaign_id,
+                                                     int trial_index) const;
 
   // `PRAGMA integrity_check`: "ok" or sqlite's list of problems.
   std::string IntegrityCheck() const;

@@ -325,6 +325,11 @@ void MavlinkAutopilot::StepControl(double now) {
         Record(LinkRecord::Kind::kControl, false,
                "computer control granted (" +
                    std::string(config_.dialect == Dialect::kPx4 ? "PX4 OFFBOARD" : "GUIDED") + ")");
+        if (takeoff_on_grant_ && setpoint_ == SetpointKind::kTakeoff) {
+          Queue(kCmdNavTakeoff, Purpose::kTakeoff, 0, 0, 0,
+                static_cast<float>(config_.takeoff_height_m));
+        }
+        takeoff_on_grant_ = false;
       } else if (now - control_since_s_ > config_.mode_confirm_timeout_s) {
         Refuse("mode change acknowledged but the heartbeat still reports " +
                std::string(ToString(vehicle_mode_)));
@@ -418,6 +423,7 @@ void MavlinkAutopilot::Refuse(const std::string& why) {
 }
 
 void MavlinkAutopilot::EndControl(ControlState state) {
+  takeoff_on_grant_ = false;
   control_ = state;
   control_since_s_ = clock_.Now();
   setpoint_ = SetpointKind::kNone;
@@ -557,14 +563,28 @@ CommandResult MavlinkAutopilot::DisableComputerControl() {
 }
 
 CommandResult MavlinkAutopilot::Takeoff() {
-  if (const CommandResult r = CheckCommandable(false); r != CommandResult::kAccepted) return r;
+  // During the hand-over the take-off is the streamed setpoint, flown once control is granted
+  // (a mission's take-off action asks for control and takes off in one tick).
+  const bool handing_over =
+      control_ == ControlState::kStreaming || control_ == ControlState::kArming ||
+      control_ == ControlState::kSwitchingMode || control_ == ControlState::kConfirmingMode;
+  if (handing_over) {
+    if (!LinkUp(clock_.Now())) return CommandResult::kRejectedNotResponding;
+  } else if (const CommandResult r = CheckCommandable(false); r != CommandResult::kAccepted) {
+    return r;
+  }
   if (Airborne()) return CommandResult::kRejectedWrongMode;
   setpoint_ = SetpointKind::kTakeoff;
   setpoint_position_ = vehicle_.position + Eigen::Vector3d(0.0, 0.0, config_.takeoff_height_m);
   setpoint_yaw_ = vehicle_.yaw();
   setpoint_refreshed_s_ = clock_.Now();
   if (config_.dialect == Dialect::kArduPilot) {
-    Queue(kCmdNavTakeoff, Purpose::kTakeoff, 0, 0, 0, static_cast<float>(config_.takeoff_height_m));
+    if (handing_over) {
+      takeoff_on_grant_ = true;
+    } else {
+      Queue(kCmdNavTakeoff, Purpose::kTakeoff, 0, 0, 0,
+            static_cast<float>(config_.takeoff_height_m));
+    }
   }
   StreamSetpoint(clock_.Now(), true);
   return CommandResult::kAccepted;

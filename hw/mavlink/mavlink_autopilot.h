@@ -14,6 +14,9 @@
 // confirmed) ends the sequence: a refusal record with the ACK result and the latest STATUSTEXT,
 // the stream stops and, if sortie armed a vehicle on the ground, it disarms it again.
 //
+// Takeoff() is accepted during the hand-over (steps 1-4) too: the take-off setpoint is streamed
+// and flown when control is granted (for ArduPilot, MAV_CMD_NAV_TAKEOFF is sent then).
+//
 // Commands (RPYT as SET_ATTITUDE_TARGET, position and velocity goals as
 // SET_POSITION_TARGET_LOCAL_NED) replace the streamed setpoint; RPYT and velocity goals not
 // refreshed within command_timeout_s become a hold at the current position. Thrust mapping:
@@ -205,6 +208,7 @@ class MavlinkAutopilot final : public Autopilot, public PoseSource {
   std::uint64_t dropped_records_ = 0;
   std::uint64_t override_count_ = 0;
   bool override_pending_ = false;
+  bool takeoff_on_grant_ = false;  // ArduPilot: NAV_TAKEOFF once GUIDED is confirmed
 };
 
 }  // namespace sortie::hw::mavlink

@@ -69,6 +69,8 @@ class VehicleEndpoint {
   // The pilot flips the mode switch: manual mode, the autopilot's computer control released
   // (it hovers in place).
   void SimulatePilotModeChange();
+  // A STATUSTEXT from the vehicle (what its own monitors say: a sensor or power failure).
+  void Announce(std::uint8_t severity, std::string_view text) { Say(severity, text); }
 
   bool armed() const { return armed_; }
   VehicleMode mode() const { return mode_; }

@@ -196,13 +196,15 @@ const std::vector<Rule>& Rules() {
       // Inside app/ (DESIGN.md): cli -> all rooms; trials -> robot, behaviours; behaviours ->
       // robot; robot -> nothing in app; stats -> the database's read side. Nothing includes
       // app/cli, and only app/cli sees Boost.Program_options.
-      // app/hardware: the hardware session and `sortie vehicle`'s server (issue 18).
+      // app/hardware: the hardware session, the hardware trial and `sortie vehicle`'s server
+      // (issue 18): a trial flown on drivers, so it sees the rooms a simulated trial sees.
       {"app/hardware",
-       {"base/", "controllers/", "world/", "hw/", "app/hardware/"},
+       {"base/", "dsl/", "controllers/", "world/", "hw/", "app/hardware/", "app/robot/",
+        "app/behaviours/", "app/trials/"},
        true,
        true,
        false,
-       "app/hardware -> hw/mavlink, hw/sim, world, controllers (nothing else in app)"},
+       "app/hardware -> app/trials, app/behaviours, app/robot, dsl, hw, world, controllers"},
       {"app/cli",
        {"base/", "dsl/", "controllers/", "world/", "hw/", "app/cli/", "app/behaviours/",
         "app/robot/", "app/trials/", "app/stats/", "app/hardware/", "app/console/"},

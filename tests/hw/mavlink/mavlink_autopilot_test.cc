@@ -283,6 +283,28 @@ TEST_F(MavlinkLoopbackTest, TakesOffAndFliesAPositionGoalGivenInSortieFrames) {
   EXPECT_NEAR(driver_->State().vehicle.yaw(), 0.4, 1e-6);
 }
 
+// A mission's take-off action asks for control and takes off in the same tick: the take-off is
+// accepted during the hand-over and flown once the vehicle grants OFFBOARD.
+TEST_F(MavlinkLoopbackTest, TakeoffAskedDuringTheHandOverIsFlownOnceControlIsGranted) {
+  ASSERT_TRUE(RunUntil([&] { return driver_->Status().ok(); }, 2.0));
+  ASSERT_EQ(driver_->EnableComputerControl(), CommandResult::kAccepted);
+  ASSERT_EQ(driver_->Takeoff(), CommandResult::kAccepted);
+  EXPECT_FALSE(driver_->State().computer_control);
+  EXPECT_EQ(driver_->State().mode, FlightMode::kTakingOff);
+  ASSERT_TRUE(RunUntil([&] { return driver_->State().computer_control; }, 3.0)) << AllRecords();
+  ASSERT_TRUE(RunUntil([&] { return autopilot_.State().vehicle.position.z() > 0.99; }, 5.0))
+      << AllRecords();
+}
+
+TEST_F(MavlinkLoopbackTest, ArduPilotTakeoffAskedDuringTheHandOverSendsNavTakeoffAfterGuided) {
+  Connect({}, {}, Dialect::kArduPilot);
+  ASSERT_TRUE(RunUntil([&] { return driver_->Status().ok(); }, 2.0));
+  ASSERT_EQ(driver_->EnableComputerControl(), CommandResult::kAccepted);
+  ASSERT_EQ(driver_->Takeoff(), CommandResult::kAccepted);
+  ASSERT_TRUE(RunUntil([&] { return autopilot_.takeoffs == 1; }, 5.0)) << AllRecords();
+  EXPECT_EQ(driver_->vehicle_mode(), VehicleMode::kOffboard);  // GUIDED before NAV_TAKEOFF
+}
+
 TEST_F(MavlinkLoopbackTest, RpytArrivesAsAttitudeTargetWithTheDocumentedThrustMapping) {
   TakeOff();
   controllers::RpytCommand command;

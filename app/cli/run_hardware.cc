@@ -7,7 +7,8 @@
 // operator script, the database, the autopilot's endpoint and heartbeat within
 // connect_timeout_s, the arming checks, and the arm and gripper on their servo bus.
 //
-// Then the trial (app/hardware/hardware_trial.h). Ctrl-C (SIGINT) or SIGTERM: the mission's abort
+// Then the trial (app/hardware/hardware_trial.h), its trace printed as it happens (so --trace
+// changes nothing on hardware). Ctrl-C (SIGINT) or SIGTERM: the mission's abort
 // event, then landing and disarming, the trial recorded, exit 128 + signal.
 #include <atomic>
 #include <cmath>
@@ -58,6 +59,22 @@ class HardwareStopSignals {
  private:
   struct sigaction previous_int_ {};
   struct sigaction previous_term_ {};
+};
+
+// The trace as it happens, for whoever watches the flight (and tests that wait for a state).
+class LiveTracePrinter final : public dsl::TraceSink {
+ public:
+  explicit LiveTracePrinter(std::ostream& out) : out_(out) {}
+  void Record(const dsl::TraceRecord& record) override {
+    dsl::TraceRecord numbered = record;
+    numbered.sequence = count_++;
+    PrintTrace(out_, {numbered});
+    out_ << std::flush;
+  }
+
+ private:
+  std::ostream& out_;
+  std::uint64_t count_ = 0;
 };
 
 std::string ReadText(const std::string& path) {
@@ -143,20 +160,8 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
   // The database before the vehicle: a path that cannot be written must not cost a flight.
   const std::string db_path = values["db"].as<std::string>();
   std::optional<TrialDatabase> database;
-  std::int64_t campaign_id = 0;
   try {
     database.emplace(db_path);
-    CampaignSpec spec;
-    spec.mission_name = model.name;
-    spec.mission_path = mission_path;
-    spec.mission_text = loaded.mission_text;
-    spec.world = loaded.world_path;
-    spec.seed = 0;
-    spec.trial_count = 1;
-    spec.engine = EngineKindName(setup.engine);
-    spec.controller = TrackingControllerName(setup.robot.tracking_controller);
-    spec.notes = "hardware: " + hardware_path;
-    campaign_id = database->CreateCampaign(spec);
   } catch (const TrialDatabaseError& error) {
     context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
     return kExitUsage;
@@ -186,12 +191,32 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
     context.err << "sortie run: " << rig.error() << "\n";
     return kExitUsage;
   }
+  // The campaign of one hardware trial, created once everything is ready to fly.
+  std::int64_t campaign_id = 0;
+  try {
+    CampaignSpec spec;
+    spec.mission_name = model.name;
+    spec.mission_path = mission_path;
+    spec.mission_text = loaded.mission_text;
+    spec.world = loaded.world_path;
+    spec.seed = 0;
+    spec.trial_count = 1;
+    spec.engine = EngineKindName(setup.engine);
+    spec.controller = TrackingControllerName(setup.robot.tracking_controller);
+    spec.notes = "hardware: " + hardware_path;
+    campaign_id = database->CreateCampaign(spec);
+  } catch (const TrialDatabaseError& error) {
+    context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    return kExitUsage;
+  }
   context.out << "sortie run: flying " << model.name << " on " << rig.description()
               << "; Ctrl-C lands and stops\n"
               << std::flush;
 
   HardwareTrialResult flown;
   const double started = clock.Now();
+  LiveTracePrinter live(context.out);
+  setup.live_trace = &live;
   {
     const HardwareStopSignals signals;
     setup.stop = &g_hardware_stop;
@@ -206,19 +231,20 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
   }
   TrialResult& result = flown.result;
   result.wall_time = clock.Now() - started;
-  if (values.count("trace")) PrintTrace(context.out, result.trace);
   context.out << "hardware trial: "
               << (result.outcome == TrialOutcome::kSuccess ? "success" : "failure");
   if (!result.failure_mode.empty()) context.out << " (" << result.failure_mode << ")";
-  context.out << "\n  ended            " << TrialEndName(result.end) << " in " << result.final_state
-              << " after " << std::fixed << std::setprecision(1) << result.sim_time << " s\n";
+  context.out << "\n  ended            "
+              << (flown.interrupted ? std::string_view("stopped") : TrialEndName(result.end))
+              << " in " << result.final_state << " after " << std::fixed << std::setprecision(1)
+              << result.sim_time << " s\n";
   if (!result.failure_detail.empty()) {
     context.out << "  detail           " << result.failure_detail << "\n";
   }
   context.out << "  vehicle          "
               << (flown.landed_safely ? "on the ground, disarmed"
-                                      : flown.overridden ? "with the pilot"
-                                                         : "NOT confirmed landed and disarmed")
+                  : flown.overridden  ? "with the pilot"
+                                      : "NOT confirmed landed and disarmed")
               << "\n";
   try {
     database->WriteTrial(campaign_id, 0, 0, result);

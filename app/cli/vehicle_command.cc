@@ -78,8 +78,8 @@ int VehicleCommand(const CommandContext& context) {
       faults = hw::sim::LoadFaultScenario(parsed->values["faults"].as<std::string>());
     }
     const hw::mavlink::SteadyClock clock;
-    VehicleServer server(world, parsed->values["seed"].as<std::uint64_t>(), endpoint, clock,
-                         config, {}, faults, behaviour);
+    VehicleServer server(world, parsed->values["seed"].as<std::uint64_t>(), endpoint, clock, config,
+                         {}, faults, behaviour);
     g_stop = false;
     std::signal(SIGINT, StopVehicle);
     std::signal(SIGTERM, StopVehicle);

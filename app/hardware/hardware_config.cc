@@ -161,11 +161,10 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
   config.source = source_name;
 
   const toml::table& autopilot = reader.Table(root, "autopilot", true);
-  reader.CheckKeys(
-      autopilot, "autopilot",
-      {"driver", "dialect", "world_x_heading_deg", "heartbeat_timeout_s", "connect_timeout_s",
-       "setpoint_rate_hz", "thrust_scale", "signing_key_hex", "system_id", "takeoff_height_m",
-       "override_event"});
+  reader.CheckKeys(autopilot, "autopilot",
+                   {"driver", "dialect", "world_x_heading_deg", "heartbeat_timeout_s",
+                    "connect_timeout_s", "setpoint_rate_hz", "thrust_scale", "signing_key_hex",
+                    "system_id", "takeoff_height_m", "override_event"});
   config.autopilot_driver = *reader.String(autopilot, "autopilot", "driver", true);
   if (config.autopilot_driver.rfind("mavlink:", 0) != 0) {
     reader.Fail(

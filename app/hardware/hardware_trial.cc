@@ -55,6 +55,20 @@ int AbortEvent(const dsl::MissionModel& model) {
   return -1;
 }
 
+// The trial's trace, and a copy of each record to a live sink.
+class TeeTrace final : public dsl::TraceSink {
+ public:
+  TeeTrace(TrialTraceBuffer& buffer, dsl::TraceSink* live) : buffer_(buffer), live_(live) {}
+  void Record(const dsl::TraceRecord& record) override {
+    buffer_.Record(record);
+    if (live_ != nullptr) live_->Record(record);
+  }
+
+ private:
+  TrialTraceBuffer& buffer_;
+  dsl::TraceSink* live_;
+};
+
 }  // namespace
 
 dsl::TraceRecord LinkRecordNote(const hw::mavlink::LinkRecord& record) {
@@ -80,7 +94,8 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   const auto poll_devices = [&](double now) {
     if (drivers.poll) drivers.poll(now);
   };
-  TrialTraceBuffer trace;
+  TrialTraceBuffer buffer;
+  TeeTrace trace(buffer, setup.live_trace);
   const auto take_link_records = [&] {
     for (const hw::mavlink::LinkRecord& record : autopilot.TakeRecords()) {
       trace.Record(LinkRecordNote(record));
@@ -134,7 +149,8 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
         stop_since = now;
         outcome.interrupted = true;
         trace.Record(Note(now, "hardware_stop", "stop requested (Ctrl-C)"));
-        if (!outcome.overridden && abort_event >= 0 && autopilot.State().mode != hw::FlightMode::kLanded) {
+        if (!outcome.overridden && abort_event >= 0 &&
+            autopilot.State().mode != hw::FlightMode::kLanded) {
           engine->Post(abort_event);
         }
       }
@@ -192,11 +208,23 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
 
   // Make safe: a vehicle sortie still flies is landed and disarmed before the trial is recorded.
   const auto airborne = [&] { return autopilot.State().mode != hw::FlightMode::kLanded; };
-  if (airborne() && !outcome.overridden) {
-    const hw::CommandResult land = autopilot.Land();
-    trace.Record(Note(clock.Now(), "hardware_safe_state",
-                      "landing at the end of the trial: " + std::string(hw::ToString(land))));
-    const double deadline = clock.Now() + setup.land_timeout_s;
+  if ((airborne() || autopilot.armed()) && !outcome.overridden) {
+    bool wait = true;
+    if (autopilot.control_state() == hw::mavlink::ControlState::kLanding) {
+      trace.Record(Note(clock.Now(), "hardware_safe_state", "landing: waiting for touchdown"));
+    } else if (airborne()) {
+      const hw::CommandResult land = autopilot.Land();
+      trace.Record(Note(clock.Now(), "hardware_safe_state",
+                        "landing at the end of the trial: " + std::string(hw::ToString(land))));
+      // A vehicle that cannot be reached lands or holds by its own failsafe; nothing to wait for.
+      wait = land == hw::CommandResult::kAccepted;
+    } else {
+      const hw::CommandResult release = autopilot.DisableComputerControl();
+      trace.Record(Note(
+          clock.Now(), "hardware_safe_state",
+          "on the ground: releasing control and disarming: " + std::string(hw::ToString(release))));
+    }
+    const double deadline = clock.Now() + (wait ? setup.land_timeout_s : 0.0);
     while (clock.Now() < deadline && (airborne() || autopilot.armed())) {
       const double now = clock.Now();
       poll(now);
@@ -208,12 +236,13 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
       }
       autopilot.link().WaitReadable(0.02);
     }
-    outcome.landed_safely = !airborne() && !autopilot.armed();
+  }
+  outcome.landed_safely = !airborne() && !autopilot.armed();
+  if (!outcome.overridden) {
     trace.Record(Note(clock.Now(), "hardware_safe_state",
-                      outcome.landed_safely
-                          ? "on the ground and disarmed"
-                          : "not on the ground and disarmed within " +
-                                Seconds(setup.land_timeout_s)));
+                      outcome.landed_safely ? "on the ground and disarmed"
+                                            : "not on the ground and disarmed within " +
+                                                  Seconds(setup.land_timeout_s)));
   }
   take_link_records();
 
@@ -226,7 +255,7 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   // Packages: what the behaviours' notes say was picked; where a package came to rest is not
   // observable on hardware, so none counts placed.
   PackageTally packages;
-  packages.picks = PicksFromTrace(trace.records(), setup.world);
+  packages.picks = PicksFromTrace(buffer.records(), setup.world);
   packages.total = static_cast<int>(setup.world.packages.size());
   RecordPackages(packages, &result);
   if (MissionDeclaresOutcomes(model)) {
@@ -247,15 +276,14 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   } else if (outcome.interrupted && ending.end != TrialEnd::kFinal) {
     result.outcome = TrialOutcome::kFailure;
     result.failure_mode = "interrupted";
-    result.failure_detail = "stopped (Ctrl-C) in state " + result.final_state +
-                            (outcome.landed_safely ? "; landed and disarmed"
-                                                   : "; NOT landed and disarmed");
+    result.failure_detail =
+        "stopped (Ctrl-C) in state " + result.final_state +
+        (outcome.landed_safely ? "; landed and disarmed" : "; NOT landed and disarmed");
   }
-  result.trace = trace.Take();
-  std::stable_sort(result.trace.begin(), result.trace.end(),
-                   [](const dsl::TraceRecord& a, const dsl::TraceRecord& b) {
-                     return a.time < b.time;
-                   });
+  result.trace = buffer.Take();
+  std::stable_sort(
+      result.trace.begin(), result.trace.end(),
+      [](const dsl::TraceRecord& a, const dsl::TraceRecord& b) { return a.time < b.time; });
   for (std::size_t i = 0; i < result.trace.size(); ++i) result.trace[i].sequence = i;
   return outcome;
 }

@@ -83,15 +83,16 @@ struct HardwareTrialSetup {
   double safe_wait_limit = 20.0;  // s resting in a safe non-initial state with nothing to come
   int override_event = -1;        // the mission's event posted on a pilot override (-1: none)
   const std::atomic<bool>* stop = nullptr;  // set asynchronously (SIGINT); may be null
-  double abort_grace_s = 3.0;   // after stop: time for the abort event to reach a safe state
+  double abort_grace_s = 3.0;    // after stop: time for the abort event to reach a safe state
   double land_timeout_s = 60.0;  // after stop (or an airborne end): time to land and disarm
   HardwareTrialWatcher* watcher = nullptr;  // not owned; its operator is live (no safe-wait end)
+  dsl::TraceSink* live_trace = nullptr;     // not owned; every trace record as it happens
 };
 
 struct HardwareTrialResult {
   TrialResult result;
-  bool interrupted = false;  // `stop` ended it
-  bool overridden = false;   // a pilot took over
+  bool interrupted = false;   // `stop` ended it
+  bool overridden = false;    // a pilot took over
   bool landed_safely = true;  // on the ground and disarmed at the end (or a pilot has it)
 };
 

@@ -35,11 +35,10 @@ void VehicleServer::Step() {
   const hw::DriverStatus status = hardware_.autopilot().Status();
   if (status.health != reported_health_) {
     reported_health_ = status.health;
-    endpoint_->Announce(
-        status.ok() ? hw::mavlink::kSeverityInfo : hw::mavlink::kSeverityCritical,
-        status.ok() ? std::string("Autopilot healthy again")
-                    : "Autopilot " + std::string(hw::ToString(status.health)) + ": " +
-                          std::string(status.reason));
+    endpoint_->Announce(status.ok() ? hw::mavlink::kSeverityInfo : hw::mavlink::kSeverityCritical,
+                        status.ok() ? std::string("Autopilot healthy again")
+                                    : "Autopilot " + std::string(hw::ToString(status.health)) +
+                                          ": " + std::string(status.reason));
   }
 
   if (!offboard_since_s_ && endpoint_->mode() == hw::mavlink::VehicleMode::kOffboard) {

@@ -32,7 +32,8 @@ using Kind = TrialDatabaseError::Kind;
 // ---------------------------------------------------------------------------------------------
 // The schema, version 1. docs/database.md documents it for users: change both together, and bump
 // kTrialDatabaseSchemaVersion with a migration in Identify() for any change to an existing table.
-constexpr const char* kSchemaSql = R"sql(
+constexpr const char* kSchemaSql =
+    R"sql(
 CREATE TABLE meta (
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL
@@ -166,10 +167,11 @@ FROM transitions
 WHERE kind = 'rejected'
 GROUP BY campaign_id, from_state, event, reason;
 )sql"
-// Issue 18: a trial flown on hardware (`sortie run --hardware robot.toml`) is marked by a row
-// here: the hardware file's path and text and the drivers it flew with. Created on first use
-// too (kHardwareTrialsSql), so databases made before it gain it when a hardware trial is written.
-R"sql(
+    // Issue 18: a trial flown on hardware (`sortie run --hardware robot.toml`) is marked by a row
+    // here: the hardware file's path and text and the drivers it flew with. Created on first use
+    // too (kHardwareTrialsSql), so databases made before it gain it when a hardware trial is
+    // written.
+    R"sql(
 CREATE TABLE IF NOT EXISTS hardware_trials (
   campaign_id INTEGER NOT NULL,
   trial_index INTEGER NOT NULL,

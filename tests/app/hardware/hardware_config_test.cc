@@ -84,5 +84,39 @@ TEST(HardwareConfigTest, MistakesNameTheFileLineColumnAndKey) {
   EXPECT_THROW(LoadHardwareConfig("/nonexistent/robot.toml"), HardwareConfigError);
 }
 
+// Issues 18 and 19: the override event, and [arm] / [gripper] in the same file, read by the
+// DYNAMIXEL configuration's reader with its located problems.
+TEST(HardwareConfigTest, ReadsTheOverrideEventAndTheArmAndGripperTables) {
+  const HardwareConfig config = ParseHardwareConfig(std::string(kValid) + R"(
+[arm]
+port = "/dev/ttyUSB1"
+baud_rate = 1000000
+[arm.shoulder]
+id = 7
+[gripper]
+servo_id = 9
+contact_servo_id = 9
+)",
+                                                    "robot.toml");
+  EXPECT_TRUE(config.override_event.empty());
+  EXPECT_TRUE(config.has_arm);
+  EXPECT_TRUE(config.has_gripper);
+  ASSERT_TRUE(config.arm_gripper.has_value());
+  EXPECT_EQ(config.arm_gripper->arm.port, "/dev/ttyUSB1");
+  EXPECT_EQ(config.arm_gripper->arm.baud_rate, 1000000u);
+  EXPECT_EQ(config.arm_gripper->arm.joints[0].id, 7);
+  EXPECT_EQ(config.arm_gripper->gripper.servo_id, 9);
+
+  std::string with_event = kValid;
+  with_event.insert(with_event.find("\n[geofence]"), "override_event = \"ManualOverride\"\n");
+  EXPECT_EQ(ParseHardwareConfig(with_event, "robot.toml").override_event, "ManualOverride");
+  EXPECT_FALSE(ParseHardwareConfig(kValid, "robot.toml").arm_gripper.has_value());
+}
+
+TEST(HardwareConfigTest, AnArmProblemIsAnErrorWithItsLine) {
+  const std::string error = ErrorOf(std::string(kValid) + "[arm.shoulder]\nid = 300\n");
+  EXPECT_THAT(error, ::testing::StartsWith("robot.toml:16:6: arm.shoulder.id: "));
+}
+
 }  // namespace
 }  // namespace sortie::app

@@ -173,8 +173,9 @@ TEST(HardwareSessionTest, RunOnHardwareRefusesBeforeArming) {
     std::ofstream(dir / "bad.toml")
         << "[autopilot]\ndriver = \"mavlink:udp://127.0.0.1:0\"\n"
            "setpoint_rate_hz = 5\n[geofence]\nmin=[0,0,0]\nmax=[1,1,1]\n";
-    const SortieRun run =
-        RunSortie({"run", mission, "--hardware", (dir / "bad.toml").string()}, err);
+    const SortieRun run = RunSortie({"run", mission, "--hardware", (dir / "bad.toml").string(),
+                                     "--db", (dir / "t.db").string()},
+                                    err);
     EXPECT_EQ(run.exit_code, 2);
     EXPECT_NE(
         run.err.find("bad.toml:3:20: autopilot.setpoint_rate_hz: expected a number in [10, 250]"),
@@ -185,8 +186,9 @@ TEST(HardwareSessionTest, RunOnHardwareRefusesBeforeArming) {
     std::ofstream(dir / "silent.toml")
         << "[autopilot]\ndriver = \"mavlink:udp://127.0.0.1:0\"\n"
            "connect_timeout_s = 0.5\n[geofence]\nmin=[-9,-9,0]\nmax=[9,9,3]\n";
-    const SortieRun run =
-        RunSortie({"run", mission, "--hardware", (dir / "silent.toml").string()}, err);
+    const SortieRun run = RunSortie({"run", mission, "--hardware", (dir / "silent.toml").string(),
+                                     "--db", (dir / "t.db").string()},
+                                    err);
     EXPECT_EQ(run.exit_code, 2);
     EXPECT_NE(run.err.find("no heartbeat from the vehicle within 0.5 s"), std::string::npos)
         << run.err;

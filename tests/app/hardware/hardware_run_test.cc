@@ -1,0 +1,278 @@
+// `sortie run --hardware` flying against `sortie vehicle`, both as real processes over real UDP on
+// 127.0.0.1, on the wall clock (issue 18). The mission is the short tests/app/hardware/data/
+// hop.mission (take off, one position goal, hover, land: about 20 s of flight), not the
+// pick-and-place: the camera has no network path to the simulated vehicle (docs/hardware.md,
+// "Not done").
+//
+// Wall time is the behaviour under test here. Every wait is bounded and waits on a condition (a
+// process exiting, a line in its output); the vehicle runs with --duration so that it ends even
+// if the test fails, and every process started is ended before the test returns.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/trials/trial_database.h"
+#include "hw/mavlink/transport.h"
+
+namespace sortie::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const std::string kSortie = std::string(SORTIE_BINARY_DIR) + "/sortie";
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A child process with its output in files; ended (SIGINT, then SIGKILL) when destroyed.
+class Process {
+ public:
+  Process(std::vector<std::string> args, const fs::path& out, const fs::path& err)
+      : out_(out), err_(err) {
+    args.insert(args.begin(), kSortie);
+    std::vector<char*> argv;
+    for (std::string& arg : args) argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, kSortie.c_str(), &actions, nullptr, argv.data(), nullptr) != 0) pid_ = 0;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Process() {
+    if (pid_ == 0 || exit_code_) return;
+    kill(pid_, SIGINT);
+    if (!WaitExit(std::chrono::seconds(70))) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  bool started() const { return pid_ != 0; }
+  void Signal(int signal) const { kill(pid_, signal); }
+  // Waits at most `limit` for the process to exit; its exit code (128 + signal if killed).
+  std::optional<int> WaitExit(Clock::duration limit) {
+    const auto deadline = Clock::now() + limit;
+    while (!exit_code_) {
+      int status = 0;
+      const pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      } else if (Clock::now() >= deadline) {
+        return std::nullopt;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling, not an assertion
+      }
+    }
+    return exit_code_;
+  }
+  // Waits at most `limit` for `text` in the standard output; false if it never came (or the
+  // process exited without it).
+  bool WaitOutput(const std::string& text, Clock::duration limit) {
+    const auto deadline = Clock::now() + limit;
+    while (Clock::now() < deadline) {
+      if (out().find(text) != std::string::npos) return true;
+      int status = 0;
+      if (!exit_code_ && waitpid(pid_, &status, WNOHANG) == pid_) {
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      if (exit_code_) return out().find(text) != std::string::npos;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+  std::string out() const { return ReadFile(out_); }
+  std::string err() const { return ReadFile(err_); }
+
+ private:
+  fs::path out_, err_;
+  pid_t pid_ = 0;
+  std::optional<int> exit_code_;
+};
+
+class HardwareRunTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kSortie)) GTEST_SKIP() << "the sortie executable is not built";
+    dir_ = fs::temp_directory_path() /
+           ("sortie_hwrun_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A port the OS says is free; the vehicle is told to send there.
+    std::string error;
+    auto probe = hw::mavlink::OpenTransport(
+        *hw::mavlink::ParseEndpoint("udp://127.0.0.1:0", &error), &error);
+    ASSERT_NE(probe, nullptr) << error;
+    port_ = probe->LocalPort();
+    probe.reset();
+    std::ofstream(dir_ / "robot.toml")
+        << "[autopilot]\ndriver = \"mavlink:udp://127.0.0.1:" << port_
+        << "\"\nconnect_timeout_s = 30\noverride_event = \"ManualOverride\"\n"
+           "[geofence]\nmin = [-3.0, -3.0, 0.0]\nmax = [3.0, 3.0, 2.5]\n";
+  }
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::unique_ptr<Process> StartVehicle(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {
+        "vehicle",
+        "--world",
+        std::string(SORTIE_SOURCE_DIR) + "/missions/worlds/warehouse.toml",
+        "--endpoint",
+        "udpout://127.0.0.1:" + std::to_string(port_),
+        "--duration",
+        "120"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(args, dir_ / "vehicle.out", dir_ / "vehicle.err");
+  }
+  std::unique_ptr<Process> StartRun() {
+    return std::make_unique<Process>(
+        std::vector<std::string>{
+            "run", std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/hop.mission",
+            "--hardware", (dir_ / "robot.toml").string(), "--db", (dir_ / "trials.db").string(),
+            "--max-time", "90"},
+        dir_ / "run.out", dir_ / "run.err");
+  }
+  StoredTrial ReadTrial() const {
+    const TrialDatabase database(dir_ / "trials.db");
+    const auto trial = database.ReadTrial(1, 0);
+    EXPECT_TRUE(trial.has_value());
+    return trial.value_or(StoredTrial{});
+  }
+  std::optional<HardwareTrialMark> ReadMark() const {
+    const TrialDatabase database(dir_ / "trials.db");
+    return database.ReadHardwareTrial(1, 0);
+  }
+  static bool HasRecord(const TrialResult& result, dsl::TraceRecord::Kind kind,
+                        const std::string& text) {
+    for (const dsl::TraceRecord& r : result.trace) {
+      if (r.kind != kind) continue;
+      const std::string line = r.from + " --" + r.event + "--> " + r.to + " " + r.detail;
+      if (line.find(text) != std::string::npos) return true;
+    }
+    return false;
+  }
+
+  fs::path dir_;
+  std::uint16_t port_ = 0;
+};
+
+TEST_F(HardwareRunTest, FliesTheMissionThroughTheMavlinkDriverAndRecordsAHardwareTrial) {
+  auto vehicle = StartVehicle();
+  auto run = StartRun();
+  ASSERT_TRUE(vehicle->started() && run->started());
+  const auto code = run->WaitExit(std::chrono::seconds(100));
+  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
+  EXPECT_EQ(*code, 0) << run->out() << run->err();
+  EXPECT_NE(run->out().find("hardware trial: success"), std::string::npos) << run->out();
+
+  const StoredTrial trial = ReadTrial();
+  EXPECT_EQ(trial.result.outcome, TrialOutcome::kSuccess) << trial.result.failure_detail;
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "computer control granted (PX4 OFFBOARD)"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Hovering --PositionGoal--> ReachingGoal"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "ReachingGoal --Completed--> Hovering"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "MAV_CMD_NAV_LAND: MAV_RESULT_ACCEPTED"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Landing --Completed--> Down"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
+  const auto mark = ReadMark();
+  ASSERT_TRUE(mark.has_value()) << "not marked as a hardware trial";
+  EXPECT_EQ(mark->hardware_path, (dir_ / "robot.toml").string());
+  EXPECT_EQ(mark->hardware_text, ReadFile(dir_ / "robot.toml"));
+  EXPECT_NE(mark->drivers.find("autopilot mavlink:udp://127.0.0.1:"), std::string::npos);
+}
+
+TEST_F(HardwareRunTest, CtrlCInFlightAbortsThenLandsAndDisarmsAndTheTrialIsRecorded) {
+  auto vehicle = StartVehicle();
+  auto run = StartRun();
+  ASSERT_TRUE(run->WaitOutput("--> ReachingGoal", std::chrono::seconds(60)))
+      << run->out() << run->err();
+  run->Signal(SIGINT);
+  const auto code = run->WaitExit(std::chrono::seconds(80));
+  ASSERT_TRUE(code.has_value()) << run->out();
+  EXPECT_EQ(*code, 128 + SIGINT) << run->out() << run->err();
+
+  const StoredTrial trial = ReadTrial();
+  EXPECT_EQ(trial.result.failure_mode, "interrupted");
+  EXPECT_NE(trial.result.failure_detail.find("landed and disarmed"), std::string::npos)
+      << trial.result.failure_detail;
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "ReachingGoal --Abort--> Hovering"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "vehicle mode offboard -> land"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "Landing detected, disarmed"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
+  EXPECT_TRUE(ReadMark().has_value());
+}
+
+TEST_F(HardwareRunTest, APilotsModeSwitchBecomesTheMissionsOverrideEventAndSortieLetsGo) {
+  auto vehicle = StartVehicle({"--pilot-override-after", "1.5"});
+  auto run = StartRun();
+  ASSERT_TRUE(run->WaitOutput("--ManualOverride--> ManualControl", std::chrono::seconds(60)))
+      << run->out() << run->err();
+  run->Signal(SIGINT);
+  const auto code = run->WaitExit(std::chrono::seconds(30));
+  ASSERT_TRUE(code.has_value()) << run->out();
+  EXPECT_EQ(*code, 128 + SIGINT);
+  const StoredTrial trial = ReadTrial();
+  EXPECT_EQ(trial.result.failure_mode, "manual");
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "pilot override"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "--ManualOverride--> ManualControl"));
+  // The pilot has the vehicle: sortie commanded no landing.
+  EXPECT_FALSE(HasRecord(trial.result, Kind::kNote, "MAV_CMD_NAV_LAND"));
+  EXPECT_NE(run->out().find("vehicle          with the pilot"), std::string::npos) << run->out();
+}
+
+// A fault of the vehicle's fault file acts on the simulated plant and reaches the mission only
+// through telemetry: a battery sag read from BATTERY_STATUS trips the mission's own
+// battery_below(20 %) check, and the mission lands.
+TEST_F(HardwareRunTest, AVehicleFaultReachesTheMissionThroughTelemetry) {
+  std::ofstream(dir_ / "sag.toml") << "[scenario]\nname = \"sag\"\n[faults.battery_sag]\n"
+                                      "window = [3.0, inf]\ndrop_percent = 85.0\n";
+  auto vehicle = StartVehicle({"--faults", (dir_ / "sag.toml").string()});
+  auto run = StartRun();
+  const auto code = run->WaitExit(std::chrono::seconds(100));
+  ASSERT_TRUE(code.has_value()) << run->out();
+  const StoredTrial trial = ReadTrial();
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kInternalAction, "battery_below")) << run->out();
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed")) << run->out();
+}
+
+TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeConnecting) {
+  std::string text = ReadFile(dir_ / "robot.toml");
+  text.replace(text.find("ManualOverride"), 14, "PilotHasIt");
+  std::ofstream(dir_ / "robot.toml") << text;
+  auto run = StartRun();
+  const auto code = run->WaitExit(std::chrono::seconds(30));
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 2);
+  EXPECT_NE(run->err().find("autopilot.override_event: mission hop declares no event 'PilotHasIt'"),
+            std::string::npos)
+      << run->err();
+}
+
+}  // namespace
+}  // namespace sortie::app

@@ -144,9 +144,10 @@ int RunCommand(const CommandContext& context) {
       "trajectory tracker: acceleration (6.1)-(6.6) or mpc (DDP, §6.3.2); default acceleration, "
       "or the resumed campaign's")("trace", "print the trial's trace (single trial)")(
       "hardware", po::value<std::string>(),
-      "fly one trial on the hardware of this configuration, on the wall clock (docs/hardware.md)")("monitor", po::value<std::string>(),
-             "serve the live console on [ADDR:]PORT (loopback unless ADDR is given; single trial; "
-             "docs/console.md)")(
+      "fly one trial on the hardware of this configuration, on the wall clock (docs/hardware.md)")(
+      "monitor", po::value<std::string>(),
+      "serve the live console on [ADDR:]PORT (loopback unless ADDR is given; single trial; "
+      "docs/console.md)")(
       "realtime", po::value<double>()->implicit_value(1.0),
       "pace the simulated trial against the wall clock, FACTOR times real time (default 1); "
       "results are unchanged");

@@ -15,7 +15,8 @@ foreach(component base dsl controllers world hw app)
 endforeach()
 
 file(GLOB _app_hardware_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/app/hardware/*_test.cc")
-sortie_test(app_hardware_tests SOURCES ${_app_hardware_tests} DEPS sortie_app_hardware sortie_app_robot)
+sortie_test(app_hardware_tests SOURCES ${_app_hardware_tests} DEPS sortie_app_hardware sortie_app_robot
+                                sortie_console)
 
 # Issue 19: the DYNAMIXEL driver against the simulated servo bus on a pty, and the ArUco camera.
 file(GLOB _dynamixel_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hw/dynamixel/*_test.cc")

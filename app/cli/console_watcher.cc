@@ -74,11 +74,14 @@ void ConsoleWatcher::Attach(dsl::Engine& engine) {
   out_ << "console: " << monitor_->Url() << "\ntoken: " << monitor_->token() << std::endl;
 }
 
-void ConsoleWatcher::OnTick(const TrialTick& tick) {
+void ConsoleWatcher::Publish(const console::LiveFeed& feed) {
   if (!monitor_ || !error_.empty()) return;
-  console::LiveFeed feed;
-  feed.time = tick.time;
-  const RobotSystem& robot = tick.robot;
+  monitor_->PublishFeed(feed);
+}
+
+void FillRobotFeed(double time, const RobotSystem& robot, console::LiveFeed* out) {
+  console::LiveFeed& feed = *out;
+  feed.time = time;
   const controllers::QuadrotorState& vehicle = robot.vehicle();
   feed.pose = PoseOf(vehicle.position, vehicle.yaw());
   feed.reference = PoseOf(robot.reference().position, robot.reference().yaw);
@@ -103,12 +106,20 @@ void ConsoleWatcher::OnTick(const TrialTick& tick) {
       health.controller = "critical";
       break;
   }
-  const hw::GripperReading gripper = tick.hardware.gripper().State();
+  const hw::GripperReading gripper = robot.gripper().State();
   health.gripper = gripper.contact ? "holding" : "open";
-  health.gripper_ok = tick.hardware.gripper().Status().ok();
-  health.motion_capture_ok = robot.vehicle_valid() && tick.hardware.motion_capture().Status().ok();
-  health.tracker_ok = tick.hardware.tracker().Status().ok();
+  health.gripper_ok = robot.gripper().Status().ok();
+  health.tracker_ok = robot.tracker().Status().ok();
   health.tracker = robot.tracker_output().markers.empty() ? "no marker in view" : "tracking";
+}
+
+void ConsoleWatcher::OnTick(const TrialTick& tick) {
+  if (!monitor_ || !error_.empty()) return;
+  console::LiveFeed feed;
+  const RobotSystem& robot = tick.robot;
+  FillRobotFeed(tick.time, robot, &feed);
+  console::HealthReport& health = feed.health;
+  health.motion_capture_ok = robot.vehicle_valid() && tick.hardware.motion_capture().Status().ok();
   health.drivers = {
       DriverHealthOf("driver:autopilot", tick.hardware.autopilot().Status()),
       DriverHealthOf("driver:arm", tick.hardware.arm().Status()),

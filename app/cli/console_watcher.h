@@ -20,6 +20,10 @@ struct MonitorAddress {
 };
 std::optional<MonitorAddress> ParseMonitorAddress(const std::string& text, std::string* error);
 
+// The robot system's part of the console's feed: time, pose, reference, command, battery,
+// controller, gripper and tracker health (not the drivers' list nor the scene).
+void FillRobotFeed(double time, const RobotSystem& robot, console::LiveFeed* feed);
+
 class ConsoleWatcher final : public TrialWatcher {
  public:
   // `out` receives the console's URL (with the token) when it starts serving.
@@ -30,6 +34,8 @@ class ConsoleWatcher final : public TrialWatcher {
   void OnTick(const TrialTick& tick) override;
   // "" or why the console could not start (after Attach).
   const std::string& error() const { return error_; }
+  // Publishes a feed filled elsewhere (a hardware run's watcher, app/cli/hardware_console.h).
+  void Publish(const console::LiveFeed& feed);
 
  private:
   MonitorAddress address_;

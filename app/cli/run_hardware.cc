@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "app/cli/command_options.h"
+#include "app/cli/hardware_console.h"
 #include "app/cli/run_support.h"
 #include "app/hardware/hardware_config.h"
 #include "app/hardware/hardware_rig.h"
@@ -96,7 +97,7 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
     context.err << "sortie run: " << error.what() << "\n";
     return kExitUsage;
   }
-  for (const char* option : {"trials", "resume", "faults", "realtime"}) {
+  for (const char* option : {"trials", "resume", "faults", "realtime", "jobs"}) {
     if (values.count(option) == 0 || values[option].defaulted()) continue;
     context.err << "sortie run: --" << option << " does not apply to --hardware (one trial on the "
                 << "wall clock; faults come from the vehicle, e.g. `sortie vehicle --faults`)\n";
@@ -155,6 +156,19 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
       return kExitUsage;
     }
     setup.operator_script = std::move(*script);
+  }
+
+  std::unique_ptr<HardwareConsoleWatcher> console;
+  if (values.count("monitor")) {
+    std::string error;
+    const auto address = ParseMonitorAddress(values["monitor"].as<std::string>(), &error);
+    if (!address) {
+      context.err << "sortie run: " << error << "\n";
+      return kExitUsage;
+    }
+    console = std::make_unique<HardwareConsoleWatcher>(*address, model, *setup.vocabulary,
+                                                       setup.world, context.out, context.err);
+    setup.watcher = console.get();
   }
 
   // The database before the vehicle: a path that cannot be written must not cost a flight.

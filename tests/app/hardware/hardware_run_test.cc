@@ -25,6 +25,7 @@
 
 #include "app/trials/trial_database.h"
 #include "hw/mavlink/transport.h"
+#include "tests/console/ws_test_client.h"
 
 namespace sortie::app {
 namespace {
@@ -147,13 +148,14 @@ class HardwareRunTest : public ::testing::Test {
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<Process>(args, dir_ / "vehicle.out", dir_ / "vehicle.err");
   }
-  std::unique_ptr<Process> StartRun() {
-    return std::make_unique<Process>(
-        std::vector<std::string>{
-            "run", std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/hop.mission",
-            "--hardware", (dir_ / "robot.toml").string(), "--db", (dir_ / "trials.db").string(),
-            "--max-time", "90"},
-        dir_ / "run.out", dir_ / "run.err");
+  std::unique_ptr<Process> StartRun(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {
+        "run",        std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/hop.mission",
+        "--hardware", (dir_ / "robot.toml").string(),
+        "--db",       (dir_ / "trials.db").string(),
+        "--max-time", "90"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(args, dir_ / "run.out", dir_ / "run.err");
   }
   StoredTrial ReadTrial() const {
     const TrialDatabase database(dir_ / "trials.db");
@@ -272,6 +274,41 @@ TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeCo
   EXPECT_NE(run->err().find("autopilot.override_event: mission hop declares no event 'PilotHasIt'"),
             std::string::npos)
       << run->err();
+}
+
+// --monitor on a hardware run (issue 20): the console serves the live mission, and the operator's
+// Takeoff comes from a console client (the run has no operator script) with the printed token.
+TEST_F(HardwareRunTest, TheConsoleOfAHardwareRunTakesTheOperatorsEventsWithTheToken) {
+  std::ofstream(dir_ / "none.events") << "# the operator is the console\n";
+  auto vehicle = StartVehicle();
+  auto run = StartRun({"--monitor", "127.0.0.1:0", "--events", (dir_ / "none.events").string()});
+  ASSERT_TRUE(run->WaitOutput("token: ", std::chrono::seconds(40))) << run->out() << run->err();
+  ASSERT_TRUE(run->WaitOutput("initial state Landed", std::chrono::seconds(10))) << run->out();
+  const std::string out = run->out();
+  const std::size_t url = out.find("console: http://127.0.0.1:");
+  ASSERT_NE(url, std::string::npos) << out;
+  const auto port = static_cast<std::uint16_t>(std::stoi(out.substr(url + 26)));
+  const std::size_t token_at = out.find("token: ") + 7;
+  const std::string token = out.substr(token_at, out.find('\n', token_at) - token_at);
+
+  console::testing::TestClient client(port);
+  client.SendText(
+      R"({"op":"advertise","channels":[{"id":1,"topic":"/sortie/operator_event","encoding":"json","schemaName":"sortie.OperatorEvent"}]})");
+  client.SendBinary(console::EncodeClientMessageData(1, R"({"event":"Takeoff"})"));  // no token
+  client.SendBinary(
+      console::EncodeClientMessageData(1, R"({"event":"Takeoff","token":")" + token + "\"}"));
+  ASSERT_TRUE(run->WaitOutput("Landed --Takeoff--> TakingOff", std::chrono::seconds(20)))
+      << run->out();
+  ASSERT_TRUE(run->WaitOutput("--Completed--> Hovering", std::chrono::seconds(30))) << run->out();
+  run->Signal(SIGINT);
+  const auto code = run->WaitExit(std::chrono::seconds(80));
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 128 + SIGINT);
+  const StoredTrial trial = ReadTrial();
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kOperatorRefused, "Takeoff"));  // the token-less one
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Landed --Takeoff--> TakingOff"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
 }
 
 }  // namespace

@@ -6,10 +6,15 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+#include <vector>
 
 #include "app/cli/command_options.h"
 #include "app/hardware/vehicle_server.h"
+#include "hw/dynamixel/dynamixel_config.h"
 #include "world/world_file.h"
 
 namespace sortie::app {
@@ -37,7 +42,12 @@ int VehicleCommand(const CommandContext& context) {
       "drop-link-after", po::value<double>(),
       "cut the radio link for good this many seconds after the first OFFBOARD")(
       "refuse-arming", "deny every arming request (\"preflight checks failed\")")(
-      "refuse-mode", "deny every OFFBOARD / GUIDED request");
+      "refuse-mode", "deny every OFFBOARD / GUIDED request")(
+      "servo-bus", po::value<std::string>(),
+      "serve the arm and gripper as DYNAMIXEL servos on a pty, linked at this path (a symlink "
+      "sortie creates and removes)")(
+      "arm-config", po::value<std::string>(),
+      "hardware file whose [arm] and [gripper] give the served servos' IDs (default: defaults)");
   const auto parsed =
       ParseCommandOptions(context, "vehicle", "--world FILE [OPTIONS]", options, {});
   if (!parsed) return kExitUsage;
@@ -77,9 +87,50 @@ int VehicleCommand(const CommandContext& context) {
     if (parsed->values.count("faults")) {
       faults = hw::sim::LoadFaultScenario(parsed->values["faults"].as<std::string>());
     }
+    hw::dynamixel::ArmGripperConfig servos;
+    if (parsed->values.count("arm-config")) {
+      const std::string path = parsed->values["arm-config"].as<std::string>();
+      std::ifstream in(path, std::ios::binary);
+      if (!in) {
+        context.err << "sortie vehicle: " << path << ": cannot read the hardware file\n";
+        return kExitUsage;
+      }
+      std::ostringstream text;
+      text << in.rdbuf();
+      std::vector<hw::dynamixel::ConfigProblem> problems;
+      servos = hw::dynamixel::ParseArmGripperConfig(text.str(), problems);
+      for (const auto& problem : problems) {
+        context.err << path << ":" << problem.line << ":" << problem.column << ": "
+                    << problem.message << "\n";
+      }
+      if (!problems.empty()) return kExitUsage;
+    }
+    std::string link;
+    if (parsed->values.count("servo-bus")) {
+      link = parsed->values["servo-bus"].as<std::string>();
+      std::error_code error;
+      // Never replace a file sortie did not make: only a stale symlink may be there.
+      const auto status = std::filesystem::symlink_status(link, error);
+      if (std::filesystem::exists(status) && !std::filesystem::is_symlink(status)) {
+        context.err << "sortie vehicle: --servo-bus " << link
+                    << ": exists and is not a symlink; refusing to replace it\n";
+        return kExitUsage;
+      }
+    }
     const hw::mavlink::SteadyClock clock;
     VehicleServer server(world, parsed->values["seed"].as<std::uint64_t>(), endpoint, clock, config,
                          {}, faults, behaviour);
+    if (!link.empty()) {
+      const std::string pty = server.ServeServoBus(servos);
+      std::error_code error;
+      std::filesystem::remove(link, error);
+      std::filesystem::create_symlink(pty, link, error);
+      if (error) {
+        context.err << "sortie vehicle: --servo-bus " << link << ": " << error.message() << "\n";
+        return kExitUsage;
+      }
+      context.out << "sortie vehicle: servo bus on " << pty << " (linked at " << link << ")\n";
+    }
     g_stop = false;
     std::signal(SIGINT, StopVehicle);
     std::signal(SIGTERM, StopVehicle);
@@ -94,6 +145,11 @@ int VehicleCommand(const CommandContext& context) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     context.out << "sortie vehicle: stopped after " << clock.Now() << " s\n";
+    if (!link.empty()) {
+      context.out << "sortie vehicle: servo bus served " << server.ServoBusSummary() << "\n";
+      std::error_code error;
+      std::filesystem::remove(link, error);
+    }
     return kExitOk;
   } catch (const std::exception& error) {
     context.err << "sortie vehicle: " << error.what() << "\n";

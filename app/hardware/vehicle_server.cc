@@ -1,5 +1,6 @@
 #include "app/hardware/vehicle_server.h"
 
+#include <sstream>
 #include <stdexcept>
 
 namespace sortie::app {
@@ -28,7 +29,10 @@ void VehicleServer::Step() {
   const double now = clock_.Now();
   const double target = now + time_offset_s_;
   const double step = hardware_.simulation().time_step();
-  while (hardware_.time() + 0.5 * step <= target) hardware_.Step();
+  while (hardware_.time() + 0.5 * step <= target) {
+    hardware_.Step();
+    if (bridge_) bridge_->Step();
+  }
   endpoint_->Poll();
 
   // The autopilot's health as its own monitors report it.
@@ -61,6 +65,27 @@ void VehicleServer::Serve(const std::atomic<bool>& stop) {
     Step();
     endpoint_->link().WaitReadable(0.002);
   }
+}
+
+std::string VehicleServer::ServeServoBus(const hw::dynamixel::ArmGripperConfig& config) {
+  servo_bus_ = std::make_unique<hw::dynamixel::SimServoBus>();
+  bridge_ = std::make_unique<hw::dynamixel::SimBusBridge>(*servo_bus_, hardware_.arm(),
+                                                          &hardware_.gripper(), config);
+  bridge_->AddServos();
+  servo_bus_->Start();
+  return servo_bus_->slave_path();
+}
+
+std::string VehicleServer::ServoBusSummary() const {
+  if (!servo_bus_) return "";
+  using hw::dynamixel::Instruction;
+  std::ostringstream out;
+  out << "PING " << servo_bus_->InstructionCount(Instruction::kPing) << ", READ "
+      << servo_bus_->InstructionCount(Instruction::kRead) << ", WRITE "
+      << servo_bus_->InstructionCount(Instruction::kWrite) << ", SYNC_READ "
+      << servo_bus_->InstructionCount(Instruction::kSyncRead) << ", SYNC_WRITE "
+      << servo_bus_->InstructionCount(Instruction::kSyncWrite);
+  return out.str();
 }
 
 }  // namespace sortie::app

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "hw/dynamixel/sim_bus_bridge.h"
+#include "hw/dynamixel/sim_servo_bus.h"
 #include "hw/mavlink/clock.h"
 #include "hw/mavlink/vehicle_endpoint.h"
 #include "hw/sim/sim_hardware.h"
@@ -40,6 +42,14 @@ class VehicleServer {
 
   // Advances the simulation to the clock's time (whole world steps) and polls the endpoint.
   void Step();
+  // Issue 19: serves the simulated arm and gripper as DYNAMIXEL Protocol 2.0 servos on a
+  // pseudo-terminal (hw/dynamixel/sim_bus_bridge.h), with the IDs, zero pulses and directions of
+  // `config` (the robot.toml the run flies with). Returns the pty's slave path, which a
+  // DynamixelArm opens as its serial port. Throws std::runtime_error when no pty can be made.
+  std::string ServeServoBus(const hw::dynamixel::ArmGripperConfig& config);
+  // The servo bus's instruction counts, "" when none is served: "PING 2, READ 4, ...".
+  std::string ServoBusSummary() const;
+
   // Steps until `stop` is set, waiting on the socket between steps (≤ 2 ms): on a wall clock this
   // runs the simulation in real time.
   void Serve(const std::atomic<bool>& stop);
@@ -53,6 +63,8 @@ class VehicleServer {
   double time_offset_s_;  // simulation time at clock zero
   std::unique_ptr<hw::mavlink::VehicleEndpoint> endpoint_;
   VehicleBehaviour behaviour_;
+  std::unique_ptr<hw::dynamixel::SimServoBus> servo_bus_;
+  std::unique_ptr<hw::dynamixel::SimBusBridge> bridge_;
   std::optional<double> offboard_since_s_;  // clock time of the first OFFBOARD
   bool overridden_ = false;
   hw::DriverHealth reported_health_ = hw::DriverHealth::kOk;

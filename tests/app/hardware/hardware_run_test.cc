@@ -311,5 +311,55 @@ TEST_F(HardwareRunTest, TheConsoleOfAHardwareRunTakesTheOperatorsEventsWithTheTo
   EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
 }
 
+// Issue 19 end to end: the autopilot over MAVLink and the arm and gripper over DYNAMIXEL
+// Protocol 2.0 on the pty `sortie vehicle --servo-bus` serves (SimServoBus in front of the
+// simulated arm and gripper). The mission powers and folds the arm, extends it and engages the
+// magnet in flight, releases and folds, lands.
+TEST_F(HardwareRunTest, FliesWithTheArmAndGripperOverDynamixelOnTheVehiclesServoBus) {
+  const fs::path servo = dir_ / "servo";
+  std::ofstream(dir_ / "robot.toml", std::ios::app)
+      << "[arm]\nport = \"" << servo.string()
+      << "\"\nbaud_rate = 1000000\nresponse_timeout_ms = 200\n[gripper]\n";
+  auto vehicle =
+      StartVehicle({"--servo-bus", servo.string(), "--arm-config", (dir_ / "robot.toml").string()});
+  ASSERT_TRUE(vehicle->WaitOutput("servo bus on /dev/", std::chrono::seconds(30)))
+      << vehicle->out() << vehicle->err();
+  auto run = std::make_unique<Process>(
+      std::vector<std::string>{
+          "run", std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/arm_hop.mission",
+          "--hardware", (dir_ / "robot.toml").string(), "--db", (dir_ / "trials.db").string(),
+          "--max-time", "90"},
+      dir_ / "run.out", dir_ / "run.err");
+  const auto code = run->WaitExit(std::chrono::seconds(100));
+  ASSERT_TRUE(code.has_value()) << run->out();
+  EXPECT_EQ(*code, 0) << run->out() << run->err();
+  vehicle->Signal(SIGINT);
+  ASSERT_TRUE(vehicle->WaitExit(std::chrono::seconds(30)).has_value());
+
+  const StoredTrial trial = ReadTrial();
+  EXPECT_EQ(trial.result.outcome, TrialOutcome::kSuccess) << trial.result.failure_detail;
+  using Kind = dsl::TraceRecord::Kind;
+  for (const char* accepted : {"arm_power_on", "arm_fold", "gripper_grip", "gripper_release"}) {
+    bool found = false;
+    for (const dsl::TraceRecord& r : trial.result.trace) {
+      found = found || (r.kind == Kind::kNote && r.event == accepted && r.detail == "accepted");
+    }
+    EXPECT_TRUE(found) << accepted << " was not accepted by the DYNAMIXEL driver\n" << run->out();
+  }
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Reaching --Completed--> Hovering"));
+  const auto mark = ReadMark();
+  ASSERT_TRUE(mark.has_value());
+  EXPECT_NE(mark->drivers.find("arm dynamixel " + servo.string() + " (IDs 1, 2), gripper servo 3"),
+            std::string::npos)
+      << mark->drivers;
+  // The bytes went over the bus: the vehicle's servos were pinged, written and read.
+  const std::string out = vehicle->out();
+  const std::size_t summary = out.find("servo bus served PING ");
+  ASSERT_NE(summary, std::string::npos) << out;
+  EXPECT_EQ(out.find("SYNC_READ 0,", summary), std::string::npos) << out;
+  EXPECT_EQ(out.find("SYNC_WRITE 0\n", summary), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(fs::symlink_status(servo))) << "the vehicle removes its link";
+}
+
 }  // namespace
 }  // namespace sortie::app

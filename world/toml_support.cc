@@ -1,30 +1,9 @@
 #include "world/toml_support.h"
 
+#include "base/toml_type_name.h"
+
 namespace sortie::world {
 
-std::string TomlTypeName(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a float";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::date:
-      return "a date";
-    case toml::node_type::time:
-      return "a time";
-    case toml::node_type::date_time:
-      return "a date-time";
-    default:
-      return "nothing";
-  }
-}
+std::string TomlTypeName(const toml::node& node) { return sortie::TomlTypeName(node); }
 
 }  // namespace sortie::world

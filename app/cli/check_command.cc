@@ -7,6 +7,7 @@
 #include "app/behaviours/behaviour_registry.h"
 #include "app/behaviours/robot_vocabulary.h"
 #include "app/cli/command_options.h"
+#include "app/hardware/hardware_check.h"
 #include "dsl/diagnostics.h"
 #include "dsl/dot_export.h"
 
@@ -69,6 +70,8 @@ int CheckCommand(const CommandContext& context) {
       "robot", po::value<std::string>()->default_value(""),
       "check against this robot's vocabulary instead of the file's `robot`")(
       "list-behaviours", "list the robot's behaviours with their parameters and exit")(
+      "hardware", po::value<std::string>(),
+      "check a hardware file (robot.toml) too: every problem with its line, opening nothing")(
       "file", po::value<std::vector<std::string>>(), "mission files");
   po::positional_options_description positional;
   positional.add("file", -1);
@@ -83,6 +86,16 @@ int CheckCommand(const CommandContext& context) {
     return kExitUsage;
   }
   if (parsed->values.count("list-behaviours") > 0) return ListBehaviours(context, robot);
+  // Issue 19: the hardware file alone, or before the missions; any problem is exit 2.
+  bool hardware_bad = false;
+  if (parsed->values.count("hardware") > 0) {
+    const std::string path = parsed->values["hardware"].as<std::string>();
+    const std::vector<std::string> problems = CheckHardwareFile(path);
+    for (const std::string& problem : problems) context.err << problem << "\n";
+    hardware_bad = !problems.empty();
+    if (!hardware_bad) context.err << path << ": ok (hardware)\n";
+    if (parsed->values.count("file") == 0) return hardware_bad ? kExitUsage : kExitOk;
+  }
   if (parsed->values.count("file") == 0) {
     context.err << "sortie check: no mission file given\nusage: sortie check [OPTIONS] FILE...\n";
     return kExitUsage;
@@ -131,7 +144,7 @@ int CheckCommand(const CommandContext& context) {
     context.err << total_errors << " error" << (total_errors == 1 ? "" : "s") << ", "
                 << total_warnings << " warning" << (total_warnings == 1 ? "" : "s") << "\n";
   }
-  if (unreadable) return kExitUsage;
+  if (unreadable || hardware_bad) return kExitUsage;
   return total_errors > 0 ? kExitFailure : kExitOk;
 }
 

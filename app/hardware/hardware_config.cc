@@ -145,7 +145,8 @@ std::optional<hw::mavlink::SecretKey> ParseKey(std::string_view hex) {
 
 }  // namespace
 
-HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name) {
+HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name,
+                                   bool read_devices) {
   toml::table root;
   try {
     root = toml::parse(text, source_name);
@@ -242,7 +243,7 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
   config.has_arm = root.contains("arm");
   config.has_gripper = root.contains("gripper");
   config.has_camera = root.contains("camera");
-  if (config.has_arm || config.has_gripper) {
+  if (read_devices && (config.has_arm || config.has_gripper)) {
     std::vector<hw::dynamixel::ConfigProblem> problems;
     config.arm_gripper = hw::dynamixel::ParseArmGripperConfig(root, problems);
     if (!problems.empty()) {

@@ -61,7 +61,10 @@ struct HardwareConfig {
   std::optional<hw::dynamixel::ArmGripperConfig> arm_gripper;
 };
 
-HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name);
+// `read_devices` false skips [arm] and [gripper] (their own reader lists all their problems:
+// app/hardware/hardware_check.h); the tables are still accepted.
+HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name,
+                                   bool read_devices = true);
 // Reads and parses a file; a file that cannot be read is a HardwareConfigError too.
 HardwareConfig LoadHardwareConfig(const std::filesystem::path& path);
 

@@ -4,20 +4,18 @@
 #pragma once
 
 #include <toml++/toml.h>
+
 #include <string>
 #include <string_view>
 #include <vector>
+#include "hw/config_problem.h"
 
 #include "hw/camera/aruco_detector.h"
 #include "hw/camera/aruco_tracker.h"
 
 namespace sortie::hw::camera {
 
-struct ConfigProblem {
-  int line = 0;  // 1-based; 0 when a key is missing
-  int column = 0;
-  std::string message;  // names the key: "camera.marker_length_m: expected ..."
-};
+using ConfigProblem = hw::ConfigProblem;  // hw/config_problem.h
 
 struct CameraConfig {
   std::string source = "/dev/video0";  // anything cv::VideoCapture opens

@@ -5,29 +5,11 @@
 #include <set>
 #include <sstream>
 
+#include "base/toml_type_name.h"
 #include "hw/dynamixel/protocol.h"
 
 namespace sortie::hw::dynamixel {
 namespace {
-
-std::string TypeName(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a float";
-    case toml::node_type::boolean:
-      return "a boolean";
-    default:
-      return "a date or time";
-  }
-}
 
 // Reads the keys of one table, remembering which were seen so that the rest are reported.
 class TableReader {
@@ -56,7 +38,7 @@ class TableReader {
     if (!value || *value < min || *value > max) {
       std::ostringstream message;
       message << "expected an integer in " << min << ".." << max << ", found "
-              << (value ? std::to_string(*value) : TypeName(*node));
+              << (value ? std::to_string(*value) : TomlTypeName(*node));
       Problem(node, key, message.str());
       return;
     }
@@ -73,7 +55,7 @@ class TableReader {
       if (value) {
         message << *value;
       } else {
-        message << TypeName(*node);
+        message << TomlTypeName(*node);
       }
       Problem(node, key, message.str());
       return;
@@ -86,7 +68,7 @@ class TableReader {
     if (node == nullptr) return;
     const auto value = node->value_exact<bool>();
     if (!value) {
-      Problem(node, key, "expected a boolean, found " + TypeName(*node));
+      Problem(node, key, "expected a boolean, found " + TomlTypeName(*node));
       return;
     }
     out = *value;
@@ -97,7 +79,7 @@ class TableReader {
     if (node == nullptr) return;
     const auto value = node->value_exact<std::string>();
     if (!value || value->empty()) {
-      Problem(node, key, "expected a non-empty string, found " + TypeName(*node));
+      Problem(node, key, "expected a non-empty string, found " + TomlTypeName(*node));
       return;
     }
     out = *value;
@@ -114,9 +96,9 @@ class TableReader {
     std::string list;
     for (const std::string& choice : choices)
       list += (list.empty() ? "\"" : ", \"") + choice + "\"";
-    Problem(
-        node, key,
-        "expected one of " + list + ", found " + (value ? "\"" + *value + "\"" : TypeName(*node)));
+    Problem(node, key,
+            "expected one of " + list + ", found " +
+                (value ? "\"" + *value + "\"" : TomlTypeName(*node)));
     return -1;
   }
 
@@ -130,7 +112,7 @@ class TableReader {
       Problem(node, key,
               "expected [shoulder, elbow] in rad, found " +
                   (array != nullptr ? "an array of " + std::to_string(array->size())
-                                    : TypeName(*node)));
+                                    : TomlTypeName(*node)));
       return false;
     }
     out = JointVector(*array->get(0)->value<double>(), *array->get(1)->value<double>());
@@ -141,7 +123,7 @@ class TableReader {
     const toml::node* node = Get(key);
     if (node == nullptr) return nullptr;
     if (!node->is_table()) {
-      Problem(node, key, "expected a table, found " + TypeName(*node));
+      Problem(node, key, "expected a table, found " + TomlTypeName(*node));
       return nullptr;
     }
     return node->as_table();
@@ -194,7 +176,7 @@ ArmGripperConfig ParseArmGripperConfig(const toml::table& root,
     if (!node->is_table()) {
       problems.push_back({static_cast<int>(node->source().begin.line),
                           static_cast<int>(node->source().begin.column),
-                          "arm: expected a table, found " + TypeName(*node)});
+                          "arm: expected a table, found " + TomlTypeName(*node)});
     } else {
       TableReader reader(*node->as_table(), "arm.", problems);
       reader.Choice("driver", {"dynamixel"});
@@ -243,7 +225,7 @@ ArmGripperConfig ParseArmGripperConfig(const toml::table& root,
     if (!node->is_table()) {
       problems.push_back({static_cast<int>(node->source().begin.line),
                           static_cast<int>(node->source().begin.column),
-                          "gripper: expected a table, found " + TypeName(*node)});
+                          "gripper: expected a table, found " + TomlTypeName(*node)});
     } else {
       TableReader reader(*node->as_table(), "gripper.", problems);
       const int magnet = reader.Choice("magnet", {"servo", "autopilot_servo", "autopilot_relay"});

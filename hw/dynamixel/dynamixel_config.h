@@ -5,6 +5,7 @@
 #pragma once
 
 #include <toml++/toml.h>
+
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -12,17 +13,13 @@
 #include <string>
 #include <string_view>
 #include <vector>
+#include "hw/config_problem.h"
 
 #include "hw/arm.h"
 
 namespace sortie::hw::dynamixel {
 
-// One problem in a hardware file: 1-based line and column (0 when the key is missing).
-struct ConfigProblem {
-  int line = 0;
-  int column = 0;
-  std::string message;  // names the key: "arm.shoulder.id: expected an integer in 0..252, ..."
-};
+using ConfigProblem = hw::ConfigProblem;  // hw/config_problem.h
 
 // One joint servo (an X-series servo in Position/Velocity Control Mode).
 struct JointServoConfig {

@@ -9,10 +9,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <vector>
 
 #include "app/cli/command_options.h"
+#include "app/cli/console_watcher.h"
+#include "app/console/console_monitor.h"
+#include "app/console/console_server.h"
 #include "app/hardware/vehicle_server.h"
 #include "hw/dynamixel/dynamixel_config.h"
 #include "world/world_file.h"
@@ -24,6 +28,54 @@ namespace po = boost::program_options;
 namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void StopVehicle(int) { g_stop.store(true); }
+
+console::Pose PoseOf(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix3d r = pose.rotation();
+  return {pose.translation().x(), pose.translation().y(), pose.translation().z(),
+          std::atan2(r(1, 0), r(0, 0))};
+}
+
+console::ComponentHealth HealthOf(const char* name, const hw::DriverStatus& status) {
+  return {name, status.ok(), status.ok() ? std::string("ok") : std::string(status.reason)};
+}
+
+// What the vehicle's console shows: the simulated truth (pose, battery, drivers, the scene with
+// the packages where the world has them), not any mission's view.
+console::LiveFeed VehicleFeed(double time, hw::sim::SimHardware& hardware,
+                              const world::WorldDescription& world) {
+  console::LiveFeed feed;
+  feed.time = time;
+  const hw::AutopilotState state = hardware.autopilot().State();
+  feed.pose = {state.vehicle.position.x(), state.vehicle.position.y(), state.vehicle.position.z(),
+               state.vehicle.yaw()};
+  feed.reference = feed.pose;
+  feed.health.battery_ratio = state.battery_percent / 100.0;
+  feed.health.controller = std::string(hw::ToString(state.mode));
+  feed.health.gripper = hardware.gripper().State().contact ? "holding" : "open";
+  feed.health.gripper_ok = hardware.gripper().Status().ok();
+  feed.health.tracker_ok = hardware.tracker().Status().ok();
+  feed.health.motion_capture_ok = hardware.motion_capture().Status().ok();
+  feed.health.drivers = {HealthOf("driver:autopilot", hardware.autopilot().Status()),
+                         HealthOf("driver:arm", hardware.arm().Status()),
+                         HealthOf("driver:gripper", hardware.gripper().Status()),
+                         HealthOf("driver:motion_capture", hardware.motion_capture().Status()),
+                         HealthOf("driver:tracker", hardware.tracker().Status())};
+  feed.scene.push_back({console::SceneObject::Kind::kRobot, "robot", feed.pose, 0.6, 0.6, 0.15,
+                        std::string(hw::ToString(state.mode))});
+  const world::Simulation& simulation = hardware.simulation();
+  for (int i = 0; i < simulation.package_count() && i < static_cast<int>(world.packages.size());
+       ++i) {
+    const world::Package& package = world.packages[i];
+    feed.scene.push_back({console::SceneObject::Kind::kPackage, package.name,
+                          PoseOf(simulation.PackageState(i).pose), package.size.x(),
+                          package.size.y(), package.size.z(), ""});
+  }
+  for (const world::Slot& slot : world.slots) {
+    feed.scene.push_back({console::SceneObject::Kind::kSlot, slot.name, PoseOf(slot.pose),
+                          slot.footprint.x(), slot.footprint.y(), 0.02, ""});
+  }
+  return feed;
+}
 }  // namespace
 
 int VehicleCommand(const CommandContext& context) {
@@ -46,6 +98,9 @@ int VehicleCommand(const CommandContext& context) {
       "servo-bus", po::value<std::string>(),
       "serve the arm and gripper as DYNAMIXEL servos on a pty, linked at this path (a symlink "
       "sortie creates and removes)")(
+      "monitor", po::value<std::string>(),
+      "serve the vehicle's live health, pose and scene on [ADDR:]PORT (the console's Foxglove "
+      "channels; watch only, no operator events)")(
       "arm-config", po::value<std::string>(),
       "hardware file whose [arm] and [gripper] give the served servos' IDs (default: defaults)");
   const auto parsed =
@@ -131,6 +186,42 @@ int VehicleCommand(const CommandContext& context) {
       }
       context.out << "sortie vehicle: servo bus on " << pty << " (linked at " << link << ")\n";
     }
+    std::unique_ptr<console::ConsoleServer> monitor;
+    if (parsed->values.count("monitor")) {
+      std::string error;
+      const auto address = ParseMonitorAddress(parsed->values["monitor"].as<std::string>(), &error);
+      if (!address) {
+        context.err << "sortie vehicle: " << error << "\n";
+        return kExitUsage;
+      }
+      console::ServerOptions server_options;
+      server_options.address = address->address;
+      server_options.port = address->port;
+      server_options.name = "sortie vehicle";
+      std::vector<console::ChannelSpec> channels;
+      for (const console::ChannelSpec& channel : console::ConsoleChannels()) {
+        if (channel.id == console::kHealthChannel || channel.id == console::kPoseChannel ||
+            channel.id == console::kSceneChannel) {
+          channels.push_back(channel);
+        }
+      }
+      console::ConsoleServer* server_view = nullptr;
+      monitor = std::make_unique<console::ConsoleServer>(
+          server_options, channels,
+          [&server_view](std::uint64_t client, const console::ClientChannel&, const std::string&) {
+            if (server_view != nullptr) {
+              server_view->SendStatus(client, 2, "refused: sortie vehicle takes no events");
+            }
+          });
+      server_view = monitor.get();
+      if (const std::string why = monitor->Start(); !why.empty()) {
+        context.err << "sortie vehicle: --monitor: " << why << "\n";
+        return kExitUsage;
+      }
+      context.out << "console: ws://" << address->address << ":" << monitor->port()
+                  << " (foxglove.websocket.v1: health, pose, scene)\n";
+    }
+    double next_feed = 0.0;
     g_stop = false;
     std::signal(SIGINT, StopVehicle);
     std::signal(SIGTERM, StopVehicle);
@@ -140,6 +231,14 @@ int VehicleCommand(const CommandContext& context) {
                 << std::flush;
     while (!g_stop.load() && (duration <= 0.0 || clock.Now() < duration)) {
       server.Step();
+      if (monitor && clock.Now() >= next_feed) {
+        next_feed = clock.Now() + 0.05;
+        const console::LiveFeed feed = VehicleFeed(clock.Now(), server.hardware(), world);
+        const auto stamp = static_cast<std::uint64_t>(clock.Now() * 1e9);
+        monitor->Publish(console::kHealthChannel, stamp, console::HealthJson(feed));
+        monitor->Publish(console::kPoseChannel, stamp, console::PoseJson(feed));
+        monitor->Publish(console::kSceneChannel, stamp, console::SceneUpdateJson(feed));
+      }
       server.endpoint().link().WaitReadable(0.002);
     }
     std::signal(SIGINT, SIG_DFL);

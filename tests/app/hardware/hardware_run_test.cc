@@ -23,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "app/trials/trial_database.h"
 #include "hw/mavlink/transport.h"
 #include "tests/console/ws_test_client.h"
@@ -359,6 +361,44 @@ TEST_F(HardwareRunTest, FliesWithTheArmAndGripperOverDynamixelOnTheVehiclesServo
   EXPECT_EQ(out.find("SYNC_READ 0,", summary), std::string::npos) << out;
   EXPECT_EQ(out.find("SYNC_WRITE 0\n", summary), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(fs::symlink_status(servo))) << "the vehicle removes its link";
+}
+
+// `sortie vehicle --monitor` (issue 20): the vehicle's own live health, pose and scene on the
+// console's Foxglove channels, watch only.
+TEST_F(HardwareRunTest, TheVehiclesConsoleServesItsPoseAndRefusesEvents) {
+  auto vehicle = StartVehicle({"--monitor", "127.0.0.1:0"});
+  ASSERT_TRUE(vehicle->WaitOutput("console: ws://127.0.0.1:", std::chrono::seconds(30)))
+      << vehicle->out() << vehicle->err();
+  const std::string out = vehicle->out();
+  const auto port =
+      static_cast<std::uint16_t>(std::stoi(out.substr(out.find("console: ws://127.0.0.1:") + 24)));
+  console::testing::TestClient client(port);
+  client.SendText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":7}]})");
+  const auto frame = client.NextWhere(
+      [](const console::testing::ReceivedFrame& f) {
+        std::string error;
+        const auto data = console::DecodeMessageData(f.data, &error);
+        return f.binary && data && data->subscription_id == 1;
+      },
+      std::chrono::seconds(10));
+  ASSERT_TRUE(frame.has_value());
+  std::string error;
+  const std::string payload = console::DecodeMessageData(frame->data, &error)->payload;
+  // The warehouse world's start: (-1, 0, 0.15), yaw -0.5.
+  const nlohmann::json pose = nlohmann::json::parse(payload)["pose"];
+  EXPECT_NEAR(pose["x"].get<double>(), -1.0, 0.01) << payload;
+  EXPECT_NEAR(pose["z"].get<double>(), 0.15, 0.01) << payload;
+  EXPECT_NEAR(pose["yaw"].get<double>(), -0.5, 0.01) << payload;
+  client.SendText(
+      R"({"op":"advertise","channels":[{"id":1,"topic":"/sortie/operator_event","encoding":"json","schemaName":"sortie.OperatorEvent"}]})");
+  client.SendBinary(console::EncodeClientMessageData(1, R"({"event":"Takeoff"})"));
+  const auto status = client.NextWhere(
+      [](const console::testing::ReceivedFrame& f) {
+        return !f.binary && f.data.find("\"op\":\"status\"") != std::string::npos;
+      },
+      std::chrono::seconds(10));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_NE(status->data.find("sortie vehicle takes no events"), std::string::npos) << status->data;
 }
 
 }  // namespace

@@ -147,7 +147,9 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
     }
     setup.robot.tracking_controller = *controller;
   }
-  {
+  // The operator: --events, else the mission's `operator` section, else none (the console, or
+  // nobody). Never the legacy guessed script: nothing takes off on hardware unless asked.
+  if (values.count("events") > 0 || model.operator_declared) {
     std::string error;
     auto script = UnattendedOperatorScript(
         model, values.count("events") ? values["events"].as<std::string>() : "", &error);

@@ -89,6 +89,11 @@ ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campa
                      std::to_string(trial_index) + " (yet)";
     return report;
   }
+  if (const auto hardware = database.ReadHardwareTrial(campaign_id, trial_index)) {
+    report.problem = "the trial was flown on hardware (" + hardware->hardware_path +
+                     "): a real vehicle's flight cannot be replayed in simulation";
+    return report;
+  }
   if (!campaign.content_recorded) {
     report.problem = "campaign " + std::to_string(campaign_id) +
                      " did not record its inputs by content (created by sortie " +

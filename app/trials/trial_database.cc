@@ -207,6 +207,18 @@ CREATE TABLE trial_samples (
   PRIMARY KEY (campaign_id, trial_index, channel),
   FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
 ) WITHOUT ROWID;
+
+-- Issue 18: a trial flown on hardware (`sortie run --hardware robot.toml`) is marked by a row
+-- here: the hardware file's path and text and the drivers it flew with.
+CREATE TABLE hardware_trials (
+  campaign_id   INTEGER NOT NULL,
+  trial_index   INTEGER NOT NULL,
+  hardware_path TEXT NOT NULL,
+  hardware_text TEXT NOT NULL,
+  drivers       TEXT NOT NULL,
+  PRIMARY KEY (campaign_id, trial_index),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
+) WITHOUT ROWID;
 )sql";
 
 // The migrations: kMigrations[v - 1] takes version v to v + 1.
@@ -842,6 +854,7 @@ std::vector<std::string> TrialDatabase::MissingFeatures() const {
     missing.push_back(
         "campaign inputs by content (sortie replay; --resume's full comparison): schema 2");
     missing.push_back("trial samples (sortie replay, export, plot): schema 2");
+    missing.push_back("hardware trial marks (sortie run --hardware): schema 2");
   }
   return missing;
 }
@@ -1328,6 +1341,36 @@ std::string Sha256Hex(std::string_view data) {
     hex += kHex[digest[i] & 0xf];
   }
   return hex;
+}
+
+// Issue 18: hardware trials.
+void TrialDatabase::MarkHardwareTrial(std::int64_t campaign_id, int trial_index,
+                                      const HardwareTrialMark& mark) {
+  Impl& impl = *impl_;
+  impl.RequireWritable();
+  Statement insert(impl.db, impl.path_text,
+                   "INSERT INTO hardware_trials (campaign_id, trial_index, hardware_path, "
+                   "hardware_text, drivers) VALUES (?1, ?2, ?3, ?4, ?5)");
+  insert.Bind(1, campaign_id)
+      .Bind(2, static_cast<std::int64_t>(trial_index))
+      .Bind(3, std::string_view(mark.hardware_path))
+      .Bind(4, std::string_view(mark.hardware_text))
+      .Bind(5, std::string_view(mark.drivers));
+  insert.Run();
+}
+
+std::optional<HardwareTrialMark> TrialDatabase::ReadHardwareTrial(std::int64_t campaign_id,
+                                                                  int trial_index) const {
+  Impl& impl = *impl_;
+  if (impl.QueryInt("SELECT count(*) FROM sqlite_master WHERE name = 'hardware_trials'") == 0) {
+    return std::nullopt;
+  }
+  Statement select(impl.db, impl.path_text,
+                   "SELECT hardware_path, hardware_text, drivers FROM hardware_trials WHERE "
+                   "campaign_id = ?1 AND trial_index = ?2");
+  select.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+  if (!select.Step()) return std::nullopt;
+  return HardwareTrialMark{select.Text(0), select.Text(1), select.Text(2)};
 }
 
 }  // namespace sortie::app

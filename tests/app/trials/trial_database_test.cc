@@ -126,8 +126,9 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
             "application|sortie\nschema_version|2\n");
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
-      "campaign_files\ncampaign_summary\ncampaigns\nfailure_modes\nmeta\npick_times\npicks\n"
-      "rejections\ntracking\ntracking_summary\ntransitions\ntrial_samples\ntrials\n");
+      "campaign_files\ncampaign_summary\ncampaigns\nfailure_modes\nhardware_trials\nmeta\n"
+      "pick_times\npicks\nrejections\ntracking\ntracking_summary\ntransitions\ntrial_samples\n"
+      "trials\n");
 }
 
 TEST(TrialDatabase, ReopeningKeepsEverythingAndCampaignIdsCount) {

@@ -63,9 +63,11 @@ TEST(TrialDatabaseVersion1, OpensReadOnlyAsItIsAndSaysWhatItLacks) {
     TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
     EXPECT_EQ(database.schema_version(), 1);
     const std::vector<std::string> missing = database.MissingFeatures();
-    ASSERT_EQ(missing.size(), 2u);
+    ASSERT_EQ(missing.size(), 3u);
     EXPECT_NE(missing[0].find("campaign inputs by content"), std::string::npos);
     EXPECT_NE(missing[1].find("trial samples"), std::string::npos);
+    EXPECT_NE(missing[2].find("hardware trial marks"), std::string::npos);
+    EXPECT_FALSE(database.ReadHardwareTrial(1, 0).has_value());
     const CampaignRecord campaign = database.ReadCampaign(1);
     EXPECT_EQ(campaign.mission_name, "pick_place");
     EXPECT_EQ(campaign.seed_first, 7u);

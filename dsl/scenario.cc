@@ -271,23 +271,34 @@ std::vector<ScenarioRun> RunScenarioFile(const ScenarioFile& file, const Mission
   return runs;
 }
 
-std::string FormatJunit(const ScenarioFile& file, const std::vector<ScenarioRun>& runs,
-                        const std::string& engine) {
+namespace {
+
+struct JunitCounts {
   int tests = 0, failures = 0, errors = 0;
+};
+
+JunitCounts CountJunit(const std::vector<ScenarioRun>& runs) {
+  JunitCounts counts;
   for (const ScenarioRun& run : runs) {
-    ++tests;
+    ++counts.tests;
     if (!run.errors.empty()) {
-      ++errors;
+      ++counts.errors;
     } else if (run.failed() > 0) {
-      ++failures;
+      ++counts.failures;
     }
   }
-  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  out += "<testsuites tests=\"" + std::to_string(tests) + "\" failures=\"" +
-         std::to_string(failures) + "\" errors=\"" + std::to_string(errors) + "\">\n";
-  out += "  <testsuite name=\"" + XmlEscape(file.file) + "\" tests=\"" + std::to_string(tests) +
-         "\" failures=\"" + std::to_string(failures) + "\" errors=\"" + std::to_string(errors) +
-         "\">\n";
+  return counts;
+}
+
+std::string JunitTotals(const JunitCounts& c) {
+  return "tests=\"" + std::to_string(c.tests) + "\" failures=\"" + std::to_string(c.failures) +
+         "\" errors=\"" + std::to_string(c.errors) + "\"";
+}
+
+std::string JunitSuiteXml(const ScenarioFile& file, const std::vector<ScenarioRun>& runs,
+                          const std::string& engine, const std::string& suite_name) {
+  std::string out = "  <testsuite name=\"" + XmlEscape(suite_name) + "\" " +
+                    JunitTotals(CountJunit(runs)) + ">\n";
   for (std::size_t i = 0; i < runs.size() && i < file.scenarios.size(); ++i) {
     const Scenario& scenario = file.scenarios[i];
     const ScenarioRun& run = runs[i];
@@ -314,8 +325,32 @@ std::string FormatJunit(const ScenarioFile& file, const std::vector<ScenarioRun>
     }
     out += "    </testcase>\n";
   }
-  out += "  </testsuite>\n</testsuites>\n";
+  out += "  </testsuite>\n";
   return out;
+}
+
+}  // namespace
+
+std::string FormatJunit(const ScenarioFile& file, const std::vector<ScenarioRun>& runs,
+                        const std::string& engine) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites " +
+         JunitTotals(CountJunit(runs)) + ">\n" + JunitSuiteXml(file, runs, engine, file.file) +
+         "</testsuites>\n";
+}
+
+std::string FormatJunit(const std::vector<JunitSuite>& suites) {
+  JunitCounts total;
+  std::string body;
+  for (const JunitSuite& suite : suites) {
+    const JunitCounts c = CountJunit(*suite.runs);
+    total.tests += c.tests;
+    total.failures += c.failures;
+    total.errors += c.errors;
+    body += JunitSuiteXml(*suite.file, *suite.runs, suite.engine,
+                          suite.file->file + " [" + suite.engine + "]");
+  }
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites " + JunitTotals(total) +
+         ">\n" + body + "</testsuites>\n";
 }
 
 int ScenarioRun::passed() const {

@@ -118,6 +118,16 @@ std::vector<ScenarioRun> RunScenarioFile(const ScenarioFile& file, const Mission
 std::string FormatJunit(const ScenarioFile& file, const std::vector<ScenarioRun>& runs,
                         const std::string& engine);
 
+// One <testsuite> of a report of several (`sortie test --format junit` over many files and both
+// engines): the runs of `file` on `engine`, named "FILE [ENGINE]".
+struct JunitSuite {
+  const ScenarioFile* file = nullptr;
+  const std::vector<ScenarioRun>* runs = nullptr;
+  std::string engine;
+};
+// One JUnit document: <testsuites> with totals over every suite, the suites in order.
+std::string FormatJunit(const std::vector<JunitSuite>& suites);
+
 // The trace from a few records before `at` to a few after, one FormatTraceRecord line each,
 // marking `at` with ">>".
 std::string TraceAround(const std::vector<TraceRecord>& trace, int at, int before = 4,

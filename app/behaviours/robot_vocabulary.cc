@@ -21,14 +21,15 @@ std::optional<dsl::Vocabulary> RobotVocabulary(const std::string& robot) {
 
 std::vector<std::string> KnownRobots() { return {"uav", "uav_arm"}; }
 
-RobotMissionCheck CheckMissionForRobot(const std::string& path, const std::string& robot_override) {
+RobotMissionCheck CheckMissionForRobot(const std::string& path, const std::string& robot_override,
+                                       const dsl::CheckOptions& options) {
   RobotMissionCheck check;
   std::error_code error;
   std::ifstream stream;
   if (std::filesystem::is_regular_file(path, error)) stream.open(path, std::ios::binary);
   if (!stream.is_open() || !stream) {
     check.vocabulary = RobotVocabulary(kDefaultRobot);
-    check.result = dsl::CheckMissionFile(path, *check.vocabulary);
+    check.result = dsl::CheckMissionFile(path, *check.vocabulary, options);
     return check;
   }
   std::ostringstream buffer;
@@ -49,7 +50,7 @@ RobotMissionCheck CheckMissionForRobot(const std::string& path, const std::strin
     return check;
   }
   check.result =
-      dsl::CheckMissionText(text, path, *check.vocabulary, dsl::FileSystemImportResolver());
+      dsl::CheckMissionText(text, path, *check.vocabulary, dsl::FileSystemImportResolver(), options);
   return check;
 }
 

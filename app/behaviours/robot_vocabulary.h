@@ -29,6 +29,8 @@ struct RobotMissionCheck {
   dsl::CheckResult result;
   std::optional<dsl::Vocabulary> vocabulary;  // the one used (absent for an unknown robot)
 };
-RobotMissionCheck CheckMissionForRobot(const std::string& path, const std::string& robot_override);
+// `options` carries per-run `param` overrides (`--set`, dsl::CheckOptions).
+RobotMissionCheck CheckMissionForRobot(const std::string& path, const std::string& robot_override,
+                                       const dsl::CheckOptions& options = {});
 
 }  // namespace sortie::app

@@ -1,6 +1,6 @@
 // `sortie check FILE...`: parse and check mission files, print diagnostics (text on stderr, or
 // one JSON document on stdout with --format json). Exit 0 when clean or warnings only, 1 when a
-// mission has errors, 2 for usage errors or unreadable input.
+// mission has errors, 2 for usage errors, unreadable input or a bad `--set NAME=VALUE`.
 #include <string>
 #include <vector>
 
@@ -70,6 +70,7 @@ int CheckCommand(const CommandContext& context) {
       "check against this robot's vocabulary instead of the file's `robot`")(
       "list-behaviours", "list the robot's behaviours with their parameters and exit")(
       "file", po::value<std::vector<std::string>>(), "mission files");
+  AddSetOption(options);
   po::positional_options_description positional;
   positional.add("file", -1);
   const auto parsed =
@@ -88,13 +89,14 @@ int CheckCommand(const CommandContext& context) {
     return kExitUsage;
   }
   const auto files = parsed->values["file"].as<std::vector<std::string>>();
+  const dsl::CheckOptions check_options = CheckOptionsFromSet(parsed->values);
   bool unreadable = false;
   int total_errors = 0, total_warnings = 0;
   std::string json = "{\"files\":[";
   for (std::size_t i = 0; i < files.size(); ++i) {
-    const RobotMissionCheck check = CheckMissionForRobot(files[i], robot);
+    const RobotMissionCheck check = CheckMissionForRobot(files[i], robot, check_options);
     const dsl::CheckResult& result = check.result;
-    unreadable = unreadable || result.input_unreadable;
+    unreadable = unreadable || result.input_unreadable || HasOverrideErrors(result);
     const int errors = result.ErrorCount();
     const int warnings = result.WarningCount();
     total_errors += errors;

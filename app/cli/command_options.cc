@@ -62,4 +62,24 @@ std::optional<EngineKind> EngineFromOptions(const boost::program_options::variab
   return kind;
 }
 
+void AddSetOption(boost::program_options::options_description& options) {
+  options.add_options()("set", po::value<std::vector<std::string>>()->composing(),
+                        "NAME=VALUE: run with this value of the mission's `param NAME` (repeatable; "
+                        "e.g. --set approach_height=1.9m)");
+}
+
+dsl::CheckOptions CheckOptionsFromSet(const boost::program_options::variables_map& values) {
+  dsl::CheckOptions options;
+  if (values.count("set") > 0) options.overrides = values["set"].as<std::vector<std::string>>();
+  return options;
+}
+
+bool HasOverrideErrors(const dsl::CheckResult& result) {
+  for (const dsl::Diagnostic& diagnostic : result.diagnostics) {
+    if (diagnostic.severity == dsl::Severity::kError && diagnostic.location.file == "--set")
+      return true;
+  }
+  return false;
+}
+
 }  // namespace sortie::app

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "dsl/checker.h"
 #include "app/trials/engine_registry.h"
 
 namespace sortie::app {
@@ -33,5 +34,15 @@ void AddEngineOptions(boost::program_options::options_description& options);
 // The engine named by `--engine`; nullopt (and a message on `err`) for an unknown name.
 std::optional<EngineKind> EngineFromOptions(const boost::program_options::variables_map& values,
                                             std::ostream& err, const char* command);
+
+// Adds `--set NAME=VALUE` (repeatable): per-run values of the mission's `param`s.
+void AddSetOption(boost::program_options::options_description& options);
+
+// The `--set` texts given, as dsl::CheckOptions::overrides.
+dsl::CheckOptions CheckOptionsFromSet(const boost::program_options::variables_map& values);
+
+// True if a check found an error in a `--set` override (E051-E053 located at "--set"): bad
+// command-line input, so the command exits 2 rather than 1.
+bool HasOverrideErrors(const dsl::CheckResult& result);
 
 }  // namespace sortie::app

@@ -1,5 +1,6 @@
 // `sortie compile FILE -o OUT.h`: check a mission and write its Boost.MSM state machine
-// (dsl/msm_generator.h). Exit 0 written, 1 the mission has errors, 2 usage or unreadable input.
+// (dsl/msm_generator.h) with the `--set` parameter values baked in. Exit 0 written, 1 the mission
+// has errors, 2 usage, unreadable input or a bad `--set`.
 #include <fstream>
 #include <iostream>
 
@@ -19,6 +20,7 @@ int CompileCommand(const CommandContext& context) {
       "robot", po::value<std::string>()->default_value(""),
       "check against this robot's vocabulary instead of the file's `robot`")(
       "file", po::value<std::string>(), "the mission file");
+  AddSetOption(options);
   po::positional_options_description positional;
   positional.add("file", 1);
   const auto parsed =
@@ -35,11 +37,12 @@ int CompileCommand(const CommandContext& context) {
     return kExitUsage;
   }
   const std::string file = parsed->values["file"].as<std::string>();
-  const auto check = CheckMissionForRobot(file, parsed->values["robot"].as<std::string>());
+  const auto check = CheckMissionForRobot(file, parsed->values["robot"].as<std::string>(),
+                                          CheckOptionsFromSet(parsed->values));
   for (const auto& diagnostic : check.result.diagnostics) {
     context.err << dsl::FormatDiagnostic(diagnostic) << "\n";
   }
-  if (check.result.input_unreadable) return kExitUsage;
+  if (check.result.input_unreadable || HasOverrideErrors(check.result)) return kExitUsage;
   if (!check.result.model) {
     context.err << "sortie compile: " << file << " has errors; nothing written\n";
     return kExitFailure;

@@ -152,6 +152,7 @@ int RunCommand(const CommandContext& context) {
       "pace the simulated trial against the wall clock, FACTOR times real time (default 1); "
       "results are unchanged");
   AddEngineOptions(options);
+  AddSetOption(options);  // issue 15
   po::positional_options_description positional;
   positional.add("mission", 1);
   const auto parsed =
@@ -255,12 +256,27 @@ int RunCommand(const CommandContext& context) {
   const std::string mission_path = values.count("mission") ? values["mission"].as<std::string>()
                                    : resumed               ? resumed->mission_path
                                              : ShippedPath("missions/pick_place.mission");
+  // Issue 15: `--set NAME=VALUE` overrides; a resumed campaign re-applies the ones it recorded.
+  dsl::CheckOptions check_options = CheckOptionsFromSet(values);
+  if (resumed) {
+    try {
+      TrialDatabase::Options read_only;
+      read_only.mode = TrialDatabase::Mode::kReadOnly;
+      if (!ResumedOverrides(TrialDatabase(db_path, read_only).CampaignParameters(resumed->id),
+                            resumed->id, context.err, &check_options)) {
+        return kExitUsage;
+      }
+    } catch (const TrialDatabaseError& error) {
+      context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+      return kExitUsage;
+    }
+  }
   LoadedRun loaded;
   if (!LoadRun(mission_path,
                resumed                 ? resumed->world
                : values.count("world") ? values["world"].as<std::string>()
                                        : "",
-               faults_path, context.err, &loaded)) {
+               faults_path, context.err, &loaded, check_options)) {
     return loaded.exit_code;
   }
   if (resumed && Sha256Hex(loaded.faults_text) != resumed->fault_scenario_hash &&
@@ -394,6 +410,7 @@ int RunCommand(const CommandContext& context) {
       spec.engine = EngineKindName(*engine);
       spec.controller =
           TrackingControllerName(controller.value_or(TrackingController::kAcceleration));
+      spec.parameters = CampaignParametersOf(*setup.model);  // issue 15
       campaign_id = database->CreateCampaign(spec);
     }
   } catch (const TrialDatabaseError& error) {

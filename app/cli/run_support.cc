@@ -58,7 +58,8 @@ std::string ShippedPath(const std::string& relative) {
 }
 
 bool LoadRun(const std::string& mission_path, const std::string& world_override,
-             const std::string& faults_path, std::ostream& err, LoadedRun* loaded) {
+             const std::string& faults_path, std::ostream& err, LoadedRun* loaded,
+             const dsl::CheckOptions& check_options) {
   const auto text = ReadFile(mission_path);
   if (!text) {
     err << "sortie run: " << mission_path << ": cannot read the mission file\n";
@@ -66,7 +67,7 @@ bool LoadRun(const std::string& mission_path, const std::string& world_override,
     return false;
   }
   loaded->mission_text = *text;
-  loaded->check = CheckMissionForRobot(mission_path, "");
+  loaded->check = CheckMissionForRobot(mission_path, "", check_options);
   const dsl::CheckResult& result = loaded->check.result;
   for (const dsl::Diagnostic& diagnostic : result.diagnostics) {
     if (diagnostic.severity == dsl::Severity::kError) err << dsl::FormatDiagnostic(diagnostic);
@@ -148,6 +149,35 @@ dsl::EventScript LegacyDefaultOperatorScript(const dsl::MissionModel& model) {
   auto script = dsl::ParseEventScript(text, "<legacy default operator>", &error);
   SORTIE_CHECK(script.has_value(), error);
   return std::move(*script);
+}
+
+std::vector<CampaignParameter> CampaignParametersOf(const dsl::MissionModel& model) {
+  std::vector<CampaignParameter> parameters;
+  for (const dsl::MissionParameter& parameter : model.parameters) {
+    parameters.push_back({parameter.name, parameter.text, parameter.overridden});
+  }
+  return parameters;
+}
+
+bool ResumedOverrides(const std::vector<CampaignParameter>& recorded, std::int64_t campaign_id,
+                      std::ostream& err, dsl::CheckOptions* options) {
+  std::vector<std::string> overrides;
+  std::string recorded_text;
+  for (const CampaignParameter& parameter : recorded) {
+    if (!parameter.overridden) continue;
+    overrides.push_back(parameter.name + "=" + parameter.value);
+    recorded_text += (recorded_text.empty() ? "" : " ") + overrides.back();
+  }
+  if (!options->overrides.empty() && options->overrides != overrides) {
+    std::string given;
+    for (const std::string& text : options->overrides) given += (given.empty() ? "" : " ") + text;
+    err << "sortie run: campaign " << campaign_id << " was run with --set '"
+        << (recorded_text.empty() ? "(none)" : recorded_text) << "', not '" << given
+        << "'; refusing to mix results\n";
+    return false;
+  }
+  options->overrides = std::move(overrides);
+  return true;
 }
 
 void PrintTrace(std::ostream& out, const std::vector<dsl::TraceRecord>& trace) {

@@ -10,6 +10,7 @@
 
 #include "app/behaviours/robot_vocabulary.h"
 #include "app/cli/commands.h"
+#include "app/trials/trial_database.h"
 #include "dsl/event_script.h"
 #include "dsl/mission_model.h"
 #include "dsl/trace.h"
@@ -41,8 +42,10 @@ struct LoadedRun {
 // Checks the mission (diagnostics to `err`), loads the world (`world_override`, else the
 // mission's `world`, relative to the mission file) and the fault scenario ("" for none), and
 // checks that the world can produce every fault. False with loaded->exit_code set on error.
+// `check_options` carries the `--set` overrides of the mission's parameters.
 bool LoadRun(const std::string& mission_path, const std::string& world_override,
-             const std::string& faults_path, std::ostream& err, LoadedRun* loaded);
+             const std::string& faults_path, std::ostream& err, LoadedRun* loaded,
+             const dsl::CheckOptions& check_options = {});
 
 // `sortie run --hardware FILE` after the mission and world loaded: the pre-flight checks
 // (app/cli/run_hardware.cc). Returns the exit code; never arms.
@@ -64,6 +67,14 @@ std::optional<dsl::EventScript> UnattendedOperatorScript(const dsl::MissionModel
 // and a Hovering state, start picking the first time it hovers. This is the one place that
 // guesses an operator from event and state names; the runner only plays the script it is given.
 dsl::EventScript LegacyDefaultOperatorScript(const dsl::MissionModel& model);
+
+// The mission's `param` values as a campaign records them (effective value, overridden or not).
+std::vector<CampaignParameter> CampaignParametersOf(const dsl::MissionModel& model);
+
+// `sortie run --resume`: the campaign's recorded overrides become `options->overrides`. A `--set`
+// given on the resuming command line must equal them; otherwise false, with the reason on `err`.
+bool ResumedOverrides(const std::vector<CampaignParameter>& recorded, std::int64_t campaign_id,
+                      std::ostream& err, dsl::CheckOptions* options);
 
 void PrintTrace(std::ostream& out, const std::vector<dsl::TraceRecord>& trace);
 

@@ -165,6 +165,16 @@ SELECT campaign_id, from_state, event, reason, count(*) AS count
 FROM transitions
 WHERE kind = 'rejected'
 GROUP BY campaign_id, from_state, event, reason;
+
+-- Issue 15: the mission parameters (`param`) a campaign ran with, `--set` overrides marked.
+CREATE TABLE campaign_parameters (
+  campaign_id INTEGER NOT NULL REFERENCES campaigns (id) ON DELETE CASCADE,
+  position    INTEGER NOT NULL CHECK (position >= 0),
+  name        TEXT NOT NULL,
+  value       TEXT NOT NULL,
+  overridden  INTEGER NOT NULL CHECK (overridden IN (0, 1)),
+  PRIMARY KEY (campaign_id, position)
+) WITHOUT ROWID;
 )sql";
 
 // ---------------------------------------------------------------------------------------------
@@ -592,7 +602,36 @@ std::int64_t TrialDatabase::CreateCampaign(const CampaignSpec& spec) {
       .Bind(13, std::string_view(version))
       .Bind(14, std::string_view(spec.notes));
   insert.Run();
-  return sqlite3_last_insert_rowid(impl_->db);
+  const std::int64_t id = sqlite3_last_insert_rowid(impl_->db);
+  // Issue 15: the campaign's parameters (none: no rows, so older files are still writable).
+  for (std::size_t i = 0; i < spec.parameters.size(); ++i) {
+    Statement parameter(impl_->db, impl_->path_text,
+                        "INSERT INTO campaign_parameters (campaign_id, position, name, value, "
+                        "overridden) VALUES (?1, ?2, ?3, ?4, ?5)");
+    parameter.Bind(1, id)
+        .Bind(2, static_cast<std::int64_t>(i))
+        .Bind(3, std::string_view(spec.parameters[i].name))
+        .Bind(4, std::string_view(spec.parameters[i].value))
+        .Bind(5, static_cast<std::int64_t>(spec.parameters[i].overridden ? 1 : 0));
+    parameter.Run();
+  }
+  return id;
+}
+
+std::vector<CampaignParameter> TrialDatabase::CampaignParameters(std::int64_t campaign_id) const {
+  ReadCampaign(campaign_id);  // throws kNoSuchCampaign
+  Statement exists(impl_->db, impl_->path_text,
+                   "SELECT count(*) FROM sqlite_master WHERE name = 'campaign_parameters'");
+  if (!exists.Step() || exists.Int(0) == 0) return {};  // a file from before issue 15
+  Statement select(impl_->db, impl_->path_text,
+                   "SELECT name, value, overridden FROM campaign_parameters WHERE campaign_id = ?1 "
+                   "ORDER BY position");
+  select.Bind(1, campaign_id);
+  std::vector<CampaignParameter> parameters;
+  while (select.Step()) {
+    parameters.push_back({select.Text(0), select.Text(1), select.Int(2) != 0});
+  }
+  return parameters;
 }
 
 CampaignRecord TrialDatabase::ReadCampaign(std::int64_t campaign_id) const {

@@ -54,6 +54,15 @@ class TrialDatabaseError : public std::runtime_error {
 
 // What a campaign is, as given by `sortie run`. Text fields are stored verbatim; hashes are
 // computed by CreateCampaign (SHA-256, hex, so `sha256sum mission.sm` matches).
+// Issue 15: one `param` of the mission as a campaign ran it: its effective value as written
+// (`1.9m`, or the declaration's text) and whether `--set` overrode it.
+struct CampaignParameter {
+  std::string name;
+  std::string value;
+  bool overridden = false;
+  friend bool operator==(const CampaignParameter&, const CampaignParameter&) = default;
+};
+
 struct CampaignSpec {
   std::string mission_name;         // `mission NAME` in the file
   std::string mission_path;         // as given on the command line
@@ -67,6 +76,8 @@ struct CampaignSpec {
   std::string controller;      // e.g. "acceleration", "mpc"
   std::string sortie_version;  // "" = this build's version
   std::string notes;
+  // Issue 15: the mission's `param` values the campaign ran with (campaign_parameters table).
+  std::vector<CampaignParameter> parameters;
 };
 
 // A campaign as stored.
@@ -148,6 +159,8 @@ class TrialDatabase {
   CampaignRecord ReadCampaign(std::int64_t campaign_id) const;
   std::vector<CampaignRecord> Campaigns() const;       // by id
   std::optional<std::int64_t> LatestCampaign() const;  // highest id; empty if none
+  // Issue 15: CampaignSpec::parameters as stored, in declaration order (throws kNoSuchCampaign).
+  std::vector<CampaignParameter> CampaignParameters(std::int64_t campaign_id) const;
 
   // Writes one finished trial and all its rows in one transaction. Throws kDuplicateTrial if the
   // trial is already stored, kNoSuchCampaign, kBusy; on any throw nothing of the trial is stored.

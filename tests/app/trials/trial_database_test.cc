@@ -126,8 +126,21 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
             "application|sortie\nschema_version|1\n");
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
-      "campaign_summary\ncampaigns\nfailure_modes\nmeta\npick_times\npicks\nrejections\n"
-      "tracking\ntracking_summary\ntransitions\ntrials\n");
+      "campaign_parameters\ncampaign_summary\ncampaigns\nfailure_modes\nmeta\npick_times\npicks\n"
+      "rejections\ntracking\ntracking_summary\ntransitions\ntrials\n");
+}
+
+// Issue 15: the `param` values a campaign ran with, overrides marked, in declaration order.
+TEST(TrialDatabase, CampaignParametersRoundTripInOrder) {
+  TempDirectory dir("parameters");
+  TrialDatabase database(dir / "sortie.db");
+  CampaignSpec spec = TestCampaignSpec(3, 10);
+  spec.parameters = {{"approach_height", "1.9m", true}, {"hover_time", "3 s", false}};
+  const std::int64_t with = database.CreateCampaign(spec);
+  const std::int64_t without = database.CreateCampaign(TestCampaignSpec(3, 20));
+  EXPECT_EQ(database.CampaignParameters(with), spec.parameters);
+  EXPECT_TRUE(database.CampaignParameters(without).empty());
+  EXPECT_EQ(ErrorKindOf([&] { database.CampaignParameters(99); }), Kind::kNoSuchCampaign);
 }
 
 TEST(TrialDatabase, ReopeningKeepsEverythingAndCampaignIdsCount) {

@@ -15,6 +15,16 @@ bool ObjectAvailable(const BehaviourContext& c, const Arguments&, dsl::EventArgu
   return c.ClosestVisiblePackage().has_value();
 }
 
+// As the robot believes: every package of the world map has been released at its slot. In a
+// trial's verdict (`success when all_placed`) the trial's observer answers it from the world
+// instead: every package resting in its destination slot (app/trials/trial_verdict.h).
+bool AllPlaced(const BehaviourContext& c, const Arguments&, dsl::EventArguments) {
+  for (const world::Package& package : c.world().packages) {
+    if (c.memory().placed_markers.count(package.marker_id) == 0) return false;
+  }
+  return true;
+}
+
 bool ObjectDetected(BehaviourContext& c, const Arguments& a, const dsl::BehaviourCall& call,
                     double now, Raised& raised) {
   const double seconds = a.Number("for");
@@ -43,6 +53,10 @@ void RegisterPackageBehaviours(BehaviourRegistry& r) {
   constexpr auto kArm = Capability::kArm;
   r.Register(Guard("object_available", kArm, "a package marker is visible in the workspace", {},
                    &ObjectAvailable));
+  r.Register(Guard("all_placed", kArm,
+                   "every package of the world has been placed (a trial's verdict observes the "
+                   "world)",
+                   {}, &AllPlaced));
   r.Register(InternalAction("object_detected", kArm,
                             "a package marker has been visible for a duration (raises with its ID)",
                             {Duration("for", "how long it must stay in view", 0.5)},

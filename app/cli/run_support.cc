@@ -11,7 +11,6 @@
 #include <ostream>
 #include <sstream>
 
-#include "base/check.h"
 #include "dsl/diagnostics.h"
 #include "dsl/text_trace_sink.h"
 #include "hw/sim/sim_hardware.h"
@@ -136,19 +135,7 @@ std::optional<dsl::EventScript> UnattendedOperatorScript(const dsl::MissionModel
         model.operator_location.file.empty() ? "<operator section>" : model.operator_location.file;
     return dsl::ParseEventScript(model.operator_script, where, error);
   }
-  return LegacyDefaultOperatorScript(model);
-}
-
-dsl::EventScript LegacyDefaultOperatorScript(const dsl::MissionModel& model) {
-  std::string text;
-  if (model.FindEvent("Takeoff") >= 0) text += "at 0.5 s Takeoff\n";
-  if (model.FindEvent("StartPicking") >= 0 && model.FindState("Hovering") >= 0) {
-    text += "once on enter Hovering StartPicking\n";
-  }
-  std::string error;
-  auto script = dsl::ParseEventScript(text, "<legacy default operator>", &error);
-  SORTIE_CHECK(script.has_value(), error);
-  return std::move(*script);
+  return dsl::EventScript{};  // no operator: nothing is sent, no event name is guessed
 }
 
 std::vector<CampaignParameter> CampaignParametersOf(const dsl::MissionModel& model) {

@@ -56,17 +56,12 @@ int RunOnHardware(const std::string& hardware_path, const LoadedRun& loaded,
 std::optional<dsl::EventScript> LoadEventScript(const std::string& path, std::string* error);
 
 // The operator of an unattended run, in this order: the `--events` script (`events_path` not
-// empty), else the mission's `operator` section (MissionModel::operator_declared), else the
-// legacy default below. nullopt with "FILE:LINE: reason" for a script that does not parse.
+// empty), else the mission's `operator` section (MissionModel::operator_declared), else none
+// (an empty script: an unattended trial sends no operator event). nullopt with "FILE:LINE:
+// reason" for a script that does not parse.
 std::optional<dsl::EventScript> UnattendedOperatorScript(const dsl::MissionModel& model,
                                                          const std::string& events_path,
                                                          std::string* error);
-
-// LEGACY default operator, for a mission that declares no `operator` section and a run without
-// `--events`: take off at 0.5 s if the mission has a Takeoff event, and, if it has StartPicking
-// and a Hovering state, start picking the first time it hovers. This is the one place that
-// guesses an operator from event and state names; the runner only plays the script it is given.
-dsl::EventScript LegacyDefaultOperatorScript(const dsl::MissionModel& model);
 
 // The mission's `param` values as a campaign records them (effective value, overridden or not).
 std::vector<CampaignParameter> CampaignParametersOf(const dsl::MissionModel& model);

@@ -17,18 +17,19 @@ namespace sortie::app {
 
 namespace {
 
-// A guard expression over the behaviours, evaluated now with no event arguments.
-bool Holds(const dsl::Guard& guard, dsl::BehaviourHost& host, int node) {
+// A guard expression evaluated now with no event arguments, each call answered by `call_holds`.
+template <typename CallHolds>
+bool Holds(const dsl::Guard& guard, const CallHolds& call_holds, int node) {
   const dsl::GuardNode& n = guard.nodes[node];
   switch (n.kind) {
     case dsl::GuardNode::Kind::kCall:
-      return host.EvaluateGuard(guard.calls[n.call], {});
+      return call_holds(guard.calls[n.call]);
     case dsl::GuardNode::Kind::kNot:
-      return !Holds(guard, host, n.left);
+      return !Holds(guard, call_holds, n.left);
     case dsl::GuardNode::Kind::kAnd:
-      return Holds(guard, host, n.left) && Holds(guard, host, n.right);
+      return Holds(guard, call_holds, n.left) && Holds(guard, call_holds, n.right);
     case dsl::GuardNode::Kind::kOr:
-      return Holds(guard, host, n.left) || Holds(guard, host, n.right);
+      return Holds(guard, call_holds, n.left) || Holds(guard, call_holds, n.right);
   }
   return false;
 }
@@ -142,17 +143,20 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   const PackageTally packages =
       ObservePackages(trace.records(), setup.world, hardware.simulation());
   RecordPackages(packages, &result);
-  if (MissionDeclaresOutcomes(model)) {
-    MissionVerdict(
-        model, ending,
-        [&library](const dsl::Guard& condition) {
-          return condition.nodes.empty() ||
-                 Holds(condition, library, static_cast<int>(condition.nodes.size()) - 1);
-        },
-        &result);
-  } else {
-    LegacyPackageVerdict(model, ending, packages, hardware.faults().Log(), &result);
-  }
+  // The verdict: the mission's declared outcome, its `success when` conditions over the world
+  // (ObservedGuard) and the behaviours, then the diagnosed cause of a failure it cannot name.
+  const auto call_holds = [&library, &packages](const dsl::BehaviourCall& call) {
+    if (const std::optional<bool> observed = ObservedGuard(call, packages)) return *observed;
+    return library.EvaluateGuard(call, {});
+  };
+  MissionVerdict(
+      model, ending,
+      [&call_holds](const dsl::Guard& condition) {
+        return condition.nodes.empty() ||
+               Holds(condition, call_holds, static_cast<int>(condition.nodes.size()) - 1);
+      },
+      &result);
+  AttachDiagnosis(LegacyFaultLabel(hardware.faults().Log()), &result);
   if (setup.keep_trace) {
     result.trace = trace.Take();
     // Engine records and behaviour notes interleave in the order they happened.

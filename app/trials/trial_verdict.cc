@@ -103,38 +103,19 @@ std::optional<FaultLabel> LegacyFaultLabel(const std::vector<hw::sim::FaultRecor
   return std::nullopt;
 }
 
-void LegacyPackageVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
-                          const PackageTally& packages,
-                          const std::vector<hw::sim::FaultRecord>& fault_log, TrialResult* result) {
-  const std::string state = StateName(model, ending.final_state);
-  if (packages.placed == packages.total && ending.end != TrialEnd::kCrash) {
-    result->outcome = TrialOutcome::kSuccess;
-    result->failure_mode.clear();
-    result->failure_detail.clear();
+std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages) {
+  if (call.name == "all_placed") return packages.placed == packages.total;
+  return std::nullopt;
+}
+
+void AttachDiagnosis(const std::optional<FaultLabel>& diagnosis, TrialResult* result) {
+  if (!diagnosis || result->outcome == TrialOutcome::kSuccess) return;
+  if (result->failure_mode != failure_mode::kMissionIncomplete &&
+      result->failure_mode != failure_mode::kSuccessConditionUnmet) {
     return;
   }
-  result->outcome = TrialOutcome::kFailure;
-  // The first Table 6.4 fault that took effect names the failure; else how the trial ended.
-  if (const auto label = LegacyFaultLabel(fault_log)) {
-    result->failure_mode = label->failure_mode;
-    result->failure_detail = label->detail;
-  }
-  if (ending.end == TrialEnd::kCrash) {
-    result->failure_mode = std::string(failure_mode::kCrash);
-    result->failure_detail = CrashDetail(ending.crash, state);
-    return;
-  }
-  if (!result->failure_mode.empty()) return;
-  // Today's wording: a safe-state wait is "manual" in the safety pilot's state, else "hovering".
-  const bool manual = ending.end == TrialEnd::kSafeWait && state == "ManualControl";
-  const std::string how = ending.end == TrialEnd::kSafeWait ? (manual ? "manual" : "hovering")
-                                                            : std::string(TrialEndName(ending.end));
-  result->failure_mode = ending.end == TrialEnd::kTimeout ? std::string(failure_mode::kTimeout)
-                         : manual                         ? std::string(failure_mode::kManual)
-                                  : std::string(failure_mode::kMissionIncomplete);
-  result->failure_detail = "ended " + how + " in state " + state + " with " +
-                           std::to_string(packages.placed) + "/" + std::to_string(packages.total) +
-                           " placed";
+  result->failure_detail = diagnosis->detail + " (the mission: " + result->failure_detail + ")";
+  result->failure_mode = diagnosis->failure_mode;
 }
 
 }  // namespace sortie::app

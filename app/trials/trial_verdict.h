@@ -1,14 +1,17 @@
-// The verdict of a trial: whether it succeeded and, if not, its failure mode. Two observers,
-// chosen by the mission, never by the runner:
+// The verdict of a trial: whether it succeeded and, if not, its failure mode — from what the
+// mission declares and what the physics did, never from names the runner guesses:
 //
-//   MissionVerdict   the mission declares outcomes (`final state Delivered success`, `success
-//                    when ...`): the final state's outcome decides, success conditions must all
-//                    hold; a trial that ends without reaching a declared outcome (landed, resting
-//                    in a safe state, out of time, a final state without outcome) is incomplete.
-//   LegacyPackageVerdict  the mission declares none: today's pick-and-place reading — success iff
-//                    every package of the world was placed and nothing crashed, the failure
-//                    labelled by LegacyFaultLabel. Kept so that the shipped figures stay
-//                    unchanged until pick_place.mission declares its outcomes.
+//   MissionVerdict   the final state's declared outcome decides (`final state Sorted success`,
+//                    `final state Aborted failure operator_abort "..."`); `success when ...`
+//                    conditions must all hold, their world-observing guards (ObservedGuard:
+//                    `all_placed`) answered from the simulated world, not the robot's belief. A
+//                    trial that ends without reaching a declared outcome (landed, resting in a
+//                    safe state, out of time, a final state without outcome; any trial of a
+//                    mission declaring none) is incomplete; a crash is a crash.
+//   AttachDiagnosis  a failure the mission could not name (incomplete, success condition unmet)
+//                    takes the diagnosed cause as its mode (the Table 6.4 fault that took effect,
+//                    LegacyFaultLabel below, issue 16's to replace), the mission's reading kept
+//                    in the detail. A failure mode the mission declares is never replaced.
 #pragma once
 
 #include <functional>
@@ -42,7 +45,13 @@ using ConditionHolds = std::function<bool(const dsl::Guard& condition)>;
 void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
                     const ConditionHolds& holds, TrialResult* result);
 
-// --- Legacy observers (no outcome declared) -----------------------------------------------------
+// The guards a trial's verdict answers from the world rather than from the behaviours:
+// `all_placed` — every package of the world rests in its destination slot (`packages`, from
+// ObservePackages). nullopt for any other guard (the behaviours answer it).
+std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages);
+
+
+// --- Failure diagnosis (issue 16 replaces it with a diagnosis from what was observed) -----------
 
 // The Table 6.4 failure mode a fault kind maps to ("" for faults outside the table). Legacy: it
 // reads the fault injector's record, which a diagnosis from what was observed replaces (issue 16).
@@ -55,10 +64,11 @@ struct FaultLabel {
 };
 std::optional<FaultLabel> LegacyFaultLabel(const std::vector<hw::sim::FaultRecord>& fault_log);
 
-// Success iff every package is in its slot and nothing crashed; else the fault label, a crash,
-// or how the trial ended (timeout, manual, mission_incomplete).
-void LegacyPackageVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
-                          const PackageTally& packages,
-                          const std::vector<hw::sim::FaultRecord>& fault_log, TrialResult* result);
+
+// Replaces a failure mode the mission did not declare (mission_incomplete,
+// success_condition_unmet) with `diagnosis`, if any: mode = the diagnosed one, detail = its
+// detail followed by the mission's reading. Success, crashes, timeouts and declared failure
+// modes are left as they are.
+void AttachDiagnosis(const std::optional<FaultLabel>& diagnosis, TrialResult* result);
 
 }  // namespace sortie::app

@@ -35,7 +35,8 @@ std::unique_ptr<Loaded> Load(const std::string& faults = "") {
   setup.world = loaded->run.world;
   setup.octree = loaded->run.octree;
   setup.faults = loaded->run.faults;
-  setup.operator_script = LegacyDefaultOperatorScript(*setup.model);
+  std::string script_error;  // the mission's own operator section
+  setup.operator_script = UnattendedOperatorScript(*setup.model, "", &script_error).value();
   setup.max_sim_time = 600.0;
   return loaded;
 }
@@ -119,7 +120,8 @@ TEST(PickPlaceTrial, AMissionSelectsTheMpcAndReadsItsSolverStatus) {
   setup.vocabulary = &*run.check.vocabulary;
   setup.world = run.world;
   setup.octree = run.octree;
-  setup.operator_script = LegacyDefaultOperatorScript(*setup.model);
+  std::string script_error;  // the mission's own operator section
+  setup.operator_script = UnattendedOperatorScript(*setup.model, "", &script_error).value();
   setup.max_sim_time = 60.0;
   const TrialResult result = RunTrial(setup, 1);
   EXPECT_EQ(result.trackers.acceleration_periods, 0) << Summary(result);
@@ -184,7 +186,9 @@ bool Fired(const TrialResult& result, std::string_view event) {
 void ExpectSafeFailure(const TrialResult& result, std::string_view fault, std::string_view mode) {
   EXPECT_TRUE(Injected(result, fault)) << Faults(result);
   EXPECT_NE(result.failure_mode, failure_mode::kCrash) << Faults(result);
-  EXPECT_TRUE(result.final_state == "Hovering" || result.final_state == "Landed" ||
+  // Hovering for the operator, in the pilot's hands, or landed (Sorted: the mission's declared
+  // success state, whose `success when all_placed` the world then refutes).
+  EXPECT_TRUE(result.final_state == "Hovering" || result.final_state == "Sorted" ||
               result.final_state == "ManualControl")
       << Faults(result);
   EXPECT_LT(result.sim_time, kFaultTrialTime) << "timed out: " << Faults(result);
@@ -207,6 +211,12 @@ TEST(PickPlaceTrial, ObjectMisplacedOnShelfEndsSafely) {
   ASSERT_FALSE(result.picks.empty());
   EXPECT_FALSE(result.picks.front().success) << Faults(result);  // the one pushed
   EXPECT_TRUE(result.picks.front().place_time.has_value());
+  // The robot believes every package placed and lands in Sorted; the world says one is not in
+  // its slot: `success when all_placed` fails, and the diagnosis names the cause.
+  EXPECT_EQ(result.final_state, "Sorted") << Faults(result);
+  EXPECT_NE(result.failure_detail.find("`success when all_placed` does not hold"),
+            std::string::npos)
+      << Faults(result);
 }
 
 TEST(PickPlaceTrial, DropInTransitIsRepickedAndPlaced) {
@@ -227,7 +237,7 @@ TEST(PickPlaceTrial, DropInTransitIsRepickedAndPlaced) {
   EXPECT_TRUE(dropped.success) << Faults(result);
   EXPECT_EQ(result.outcome, TrialOutcome::kSuccess) << Faults(result);
   EXPECT_EQ(result.packages_placed, result.packages_total);
-  EXPECT_EQ(result.final_state, "Landed");
+  EXPECT_EQ(result.final_state, "Sorted");
 }
 
 TEST(PickPlaceTrial, GripperFailingToHoldEveryTimeEndsSafely) {
@@ -289,7 +299,7 @@ TEST(PickPlaceTrial, GripperSwitchFailingForOnePickIsRetriedAndSucceeds) {
   EXPECT_TRUE(retried->success) << Faults(result);
   EXPECT_EQ(result.outcome, TrialOutcome::kSuccess) << Faults(result);
   EXPECT_EQ(result.packages_placed, result.packages_total);
-  EXPECT_EQ(result.final_state, "Landed");
+  EXPECT_EQ(result.final_state, "Sorted");
 }
 
 TEST(PickPlaceTrial, ObjectMovedOutOfWorkspaceEndsSafely) {
@@ -332,7 +342,7 @@ TEST(PickPlaceTrial, CameraStoppedBeforePickingLands) {
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   ExpectSafeFailure(result, "camera_stops", failure_mode::kCameraStopped);
-  EXPECT_EQ(result.final_state, "Landed");
+  EXPECT_EQ(result.final_state, "Sorted");
   EXPECT_TRUE(result.picks.empty());
 }
 
@@ -348,7 +358,10 @@ TEST(PickPlaceTrial, ManualOverrideMidPickAbortsControllersAndHandsOver) {
   loaded->setup.max_sim_time = kFaultTrialTime;
   const TrialResult result = RunTrial(loaded->setup, 1);
   EXPECT_EQ(result.final_state, "ManualControl") << Faults(result);
-  EXPECT_EQ(result.failure_mode, failure_mode::kManual) << Faults(result);
+  // The mission declares no outcome for the pilot's hands: incomplete, resting there.
+  EXPECT_EQ(result.failure_mode, failure_mode::kMissionIncomplete) << Faults(result);
+  EXPECT_NE(result.failure_detail.find("in state ManualControl"), std::string::npos)
+      << Faults(result);
   EXPECT_EQ(result.packages_placed, 0);
   const auto& trace = result.trace;
   const auto override_fired = std::find_if(trace.begin(), trace.end(), [](const auto& r) {
@@ -375,7 +388,11 @@ TEST(PickPlaceTrial, LowBatteryLands) {
   const TrialResult result = RunTrial(loaded->setup, 1);
   EXPECT_TRUE(Injected(result, "battery_sag")) << Faults(result);
   EXPECT_TRUE(Fired(result, "LowBattery")) << Faults(result);
-  EXPECT_EQ(result.final_state, "Landed") << Faults(result);
+  EXPECT_EQ(result.final_state, "Sorted") << Faults(result);
+  // Landed without every package: `success when all_placed` fails; the cause is diagnosed.
+  EXPECT_EQ(result.outcome, TrialOutcome::kFailure);
+  EXPECT_EQ(result.failure_mode, "battery_sag") << Faults(result);
+  EXPECT_NE(result.failure_detail.find("all_placed"), std::string::npos) << Faults(result);
   EXPECT_NE(result.failure_mode, failure_mode::kCrash);
   EXPECT_LT(result.sim_time, kFaultTrialTime);
   EXPECT_EQ(result.packages_placed, 0);

@@ -29,7 +29,8 @@ std::unique_ptr<Loaded> LoadPickPlace() {
   setup.vocabulary = &*loaded->run.check.vocabulary;
   setup.world = loaded->run.world;
   setup.octree = loaded->run.octree;
-  setup.operator_script = LegacyDefaultOperatorScript(*setup.model);
+  std::string script_error;  // the mission's own operator section
+  setup.operator_script = UnattendedOperatorScript(*setup.model, "", &script_error).value();
   setup.max_sim_time = 6.0;  // take-off and the first seconds of the search
   return loaded;
 }

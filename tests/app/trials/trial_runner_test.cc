@@ -157,13 +157,13 @@ TEST(TrialRunner, AMissionThatNeverReachesItsDeclaredOutcomeIsIncompleteNotSucce
   EXPECT_EQ(result.failure_mode, failure_mode::kMissionIncomplete);
 }
 
-TEST(TrialRunner, WithoutDeclaredOutcomesTheLegacyPackageVerdictStillDecides) {
-  // No outcome anywhere: today's reading (every package, here none, placed and no crash).
+TEST(TrialRunner, WithoutDeclaredOutcomesATrialIsIncompleteEvenInAFinalState) {
+  // No outcome anywhere: nothing the mission says makes it a success (no package count decides).
   const Mission mission = Check(kHop);
   const TrialResult result = RunTrial(TrialSetupFor(mission, "at 0.5 s Takeoff\n"), 1);
   EXPECT_EQ(result.end, TrialEnd::kFinal);
-  EXPECT_EQ(result.outcome, TrialOutcome::kSuccess);
-  EXPECT_EQ(result.packages_placed, 0);
+  EXPECT_EQ(result.outcome, TrialOutcome::kFailure);
+  EXPECT_EQ(result.failure_mode, failure_mode::kMissionIncomplete);
   EXPECT_EQ(result.packages_total, 0);
 }
 

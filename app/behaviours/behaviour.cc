@@ -65,21 +65,41 @@ ParameterSpec Choice(std::string name, std::vector<std::string> choices, std::st
   return spec;
 }
 
+ParameterSpec WaypointList(std::string name, std::string description) {
+  ParameterSpec spec;
+  spec.name = std::move(name);
+  spec.description = std::move(description);
+  spec.list = true;
+  spec.fields = {Length("x", "waypoint x in the world frame"),
+                 Length("y", "waypoint y in the world frame"),
+                 Length("z", "waypoint z in the world frame"),
+                 Angle("yaw", "heading at the waypoint")};
+  return spec;
+}
+
+namespace {
+
+dsl::Parameter CheckerParameter(const ParameterSpec& spec) {
+  dsl::Parameter parameter;
+  parameter.name = spec.name;
+  parameter.type = spec.type;
+  parameter.dimension = spec.dimension;
+  parameter.default_value = spec.default_value;
+  parameter.choices = spec.choices;
+  parameter.list = spec.list;
+  for (const ParameterSpec& field : spec.fields) parameter.fields.push_back(CheckerParameter(field));
+  return parameter;
+}
+
+}  // namespace
+
 dsl::BehaviourSignature BehaviourDefinition::Signature() const {
   dsl::BehaviourSignature signature;
   signature.name = name;
   signature.kind = kind;
   signature.summary = description;
   signature.waits_for_outcome = waits_for_outcome;
-  for (const ParameterSpec& spec : parameters) {
-    dsl::Parameter parameter;
-    parameter.name = spec.name;
-    parameter.type = spec.type;
-    parameter.dimension = spec.dimension;
-    parameter.default_value = spec.default_value;
-    parameter.choices = spec.choices;
-    signature.parameters.push_back(std::move(parameter));
-  }
+  for (const ParameterSpec& spec : parameters) signature.parameters.push_back(CheckerParameter(spec));
   return signature;
 }
 
@@ -131,6 +151,18 @@ const dsl::Value& Arguments::Get(std::string_view name, dsl::ValueType type) con
           (index < 0 ? "' it does not declare" : "' as another type, or the call lacks it"));
   if (reads_ != nullptr) reads_->read[index] = true;
   return call_.arguments[index];
+}
+
+const std::vector<dsl::Value>& Arguments::List(std::string_view name) const {
+  static const std::vector<dsl::Value> kNone;
+  const int index = definition_.ParameterIndex(name);
+  SORTIE_CHECK(index >= 0 && definition_.parameters[index].list &&
+                   static_cast<std::size_t>(index) < call_.arguments.size(),
+               "behaviour '" + definition_.name + "' reads list parameter '" + std::string(name) +
+                   "' it does not declare as a list, or the call lacks it");
+  if (reads_ != nullptr) reads_->read[index] = true;
+  const dsl::Value& value = call_.arguments[index];
+  return value.shape == dsl::Value::Shape::kList ? value.items : kNone;
 }
 
 double Arguments::Number(std::string_view name) const {

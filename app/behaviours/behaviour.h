@@ -45,6 +45,10 @@ struct ParameterSpec {
   std::optional<dsl::Value> default_value;           // absent: the mission must give it
   std::vector<std::string> choices;                  // strings: the allowed values (empty: any)
   std::string description;                           // one phrase, for --list-behaviours
+  // A list parameter (issue 15): the argument is a list (a mission `param` such as a route) of
+  // tuples with these fields, in order.
+  bool list = false;
+  std::vector<ParameterSpec> fields{};
 };
 
 // Parameter constructors (defaults in SI: metres, seconds, radians, fractions).
@@ -58,6 +62,8 @@ ParameterSpec Fraction(std::string name, std::string description,
                        std::optional<double> default_fraction = std::nullopt);
 ParameterSpec Integer(std::string name, std::string description);
 ParameterSpec Choice(std::string name, std::vector<std::string> choices, std::string description);
+// A list of waypoints `[(x, y, z, yaw), ...]`: x, y, z lengths in the world frame, yaw an angle.
+ParameterSpec WaypointList(std::string name, std::string description);
 
 // Records which parameters of a definition its code read (for the registry test); one flag per
 // parameter, in declaration order.
@@ -75,6 +81,8 @@ class Arguments {
   double Number(std::string_view name) const;  // SI
   std::int64_t Integer(std::string_view name) const;
   const std::string& Text(std::string_view name) const;
+  // A list parameter's items (tuples of its fields); empty for an argument that is not a list.
+  const std::vector<dsl::Value>& List(std::string_view name) const;
 
  private:
   const dsl::Value& Get(std::string_view name, dsl::ValueType type) const;

@@ -22,6 +22,7 @@
 #include <set>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "app/robot/robot_system.h"
 #include "dsl/behaviour_host.h"
@@ -47,6 +48,8 @@ struct MissionMemory {
   std::optional<int> held_marker;  // package marker held since the grip engaged
   bool carrying = false;           // the switch has reported the package held
   std::set<int> placed_markers;    // packages released (the robot's belief, not the world's)
+  std::vector<Eigen::Vector4d> route;  // follow_route: waypoints x, y, z, yaw (issue 15)
+  int route_index = -1;                // the waypoint flown to last (-1: no route)
   Eigen::Vector3d held_plate_offset = Eigen::Vector3d::Zero();  // package centre -> plate, yaw
 };
 

@@ -52,7 +52,7 @@ std::vector<std::string> AuditRegistry(const BehaviourRegistry& registry) {
       const std::string what = who + " parameter '" + parameter.name + "'";
       if (++parameter_count[parameter.name] == 2) problems.push_back(what + " is declared twice");
       if (parameter.description.empty()) problems.push_back(what + " has no description");
-      if (parameter.type == dsl::ValueType::kNumber &&
+      if (parameter.type == dsl::ValueType::kNumber && !parameter.list &&
           parameter.dimension == dsl::Dimension::kNone) {
         problems.push_back(what + " is a number without a unit");
       }

@@ -54,6 +54,43 @@ void GoToRelative(BehaviourContext& c, const Arguments& a, dsl::EventArguments) 
   c.Note("go_to_relative", FormatVector(goal) + (started ? "" : " (refused)"));
 }
 
+// A route (issue 15): follow_route flies to its first waypoint, next_waypoint to the following
+// one; waypoints_left says whether there is one. A route of N waypoints is one loop of states.
+void FlyToWaypoint(BehaviourContext& c, const char* who) {
+  const MissionMemory& m = c.memory();
+  if (m.route_index < 0 || m.route_index >= static_cast<int>(m.route.size())) {
+    c.Note(who, "refused: no waypoint left on the route");
+    return;
+  }
+  const Eigen::Vector4d& w = m.route[static_cast<std::size_t>(m.route_index)];
+  const bool started = c.robot().FlyTo(w.head<3>(), w[3], c.Now());
+  c.Note(who, "waypoint " + std::to_string(m.route_index + 1) + " of " +
+                  std::to_string(m.route.size()) + " " + FormatVector(w.head<3>()) +
+                  (started ? "" : " (refused)"));
+}
+
+void FollowRoute(BehaviourContext& c, const Arguments& a, dsl::EventArguments) {
+  MissionMemory& m = c.memory();
+  m.route.clear();
+  for (const dsl::Value& item : a.List("route")) {
+    if (item.items.size() != 4) continue;  // the checker gives (x, y, z, yaw) tuples only
+    m.route.emplace_back(item.items[0].number, item.items[1].number, item.items[2].number,
+                         item.items[3].number);
+  }
+  m.route_index = 0;
+  FlyToWaypoint(c, "follow_route");
+}
+
+void NextWaypoint(BehaviourContext& c, const Arguments&, dsl::EventArguments) {
+  if (c.memory().route_index >= 0) ++c.memory().route_index;
+  FlyToWaypoint(c, "next_waypoint");
+}
+
+bool WaypointsLeft(const BehaviourContext& c, const Arguments&, dsl::EventArguments) {
+  const MissionMemory& m = c.memory();
+  return m.route_index >= 0 && m.route_index + 1 < static_cast<int>(m.route.size());
+}
+
 void StoreHome(BehaviourContext& c, const Arguments&, dsl::EventArguments) {
   const auto& vehicle = c.robot().vehicle();
   c.memory().home = Eigen::Vector4d(vehicle.position.x(), vehicle.position.y(),
@@ -169,6 +206,14 @@ void RegisterFlightBehaviours(BehaviourRegistry& r) {
              {Length("dx", "offset along world x", 0.0), Length("dy", "offset along world y", 0.0),
               Length("dz", "offset along world z", 0.0), Angle("dyaw", "heading change", 0.0)},
              &GoToRelative, true));
+  r.Register(Action("follow_route", kQuadrotor,
+                    "fly a route: to its first waypoint now, to the next on next_waypoint",
+                    {WaypointList("route", "the waypoints (x, y, z, yaw), world frame")},
+                    &FollowRoute, true));
+  r.Register(Action("next_waypoint", kQuadrotor, "fly to the next waypoint of the route", {},
+                    &NextWaypoint, true));
+  r.Register(Guard("waypoints_left", kQuadrotor,
+                   "the route has a waypoint after the one flown to last", {}, &WaypointsLeft));
   r.Register(Action("store_home", kQuadrotor, "remember the current pose as the home pose", {},
                     &StoreHome));
   r.Register(Action("go_home", kQuadrotor, "fly back to the stored home pose (packages in view)",

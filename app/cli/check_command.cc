@@ -49,11 +49,21 @@ int ListBehaviours(const CommandContext& context, const std::string& robot) {
     // Each parameter's unit and description, from the behaviour's one definition.
     if (const BehaviourDefinition* definition = RobotBehaviours().Find(signature.name)) {
       for (const ParameterSpec& parameter : definition->parameters) {
-        context.out << "\t  " << parameter.name << ": "
-                    << (parameter.type == dsl::ValueType::kNumber
-                            ? dsl::DimensionPhrase(parameter.dimension)
-                            : dsl::TypePhrase(parameter.type))
-                    << ", " << parameter.description << "\n";
+        const auto phrase = [](const ParameterSpec& p) -> std::string {
+          return p.type == dsl::ValueType::kNumber ? dsl::DimensionPhrase(p.dimension)
+                                                   : dsl::TypePhrase(p.type);
+        };
+        std::string type = phrase(parameter);
+        if (parameter.list) {
+          type = "a list of (";
+          for (std::size_t f = 0; f < parameter.fields.size(); ++f) {
+            type += (f > 0 ? ", " : "") + parameter.fields[f].name + ": " +
+                    phrase(parameter.fields[f]);
+          }
+          type += ")";
+        }
+        context.out << "\t  " << parameter.name << ": " << type << ", " << parameter.description
+                    << "\n";
       }
     }
   }

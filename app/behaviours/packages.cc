@@ -25,6 +25,12 @@ bool AllPlaced(const BehaviourContext& c, const Arguments&, dsl::EventArguments)
   return true;
 }
 
+// As the robot believes: at least one package has been released at its slot. A trial's verdict
+// observes the world instead: at least one package resting in its destination slot.
+bool SomePlaced(const BehaviourContext& c, const Arguments&, dsl::EventArguments) {
+  return !c.memory().placed_markers.empty();
+}
+
 bool ObjectDetected(BehaviourContext& c, const Arguments& a, const dsl::BehaviourCall& call,
                     double now, Raised& raised) {
   const double seconds = a.Number("for");
@@ -57,6 +63,9 @@ void RegisterPackageBehaviours(BehaviourRegistry& r) {
                    "every package of the world has been placed (a trial's verdict observes the "
                    "world)",
                    {}, &AllPlaced));
+  r.Register(Guard("some_placed", kArm,
+                   "a package has been placed in its slot (a trial's verdict observes the world)",
+                   {}, &SomePlaced));
   r.Register(InternalAction("object_detected", kArm,
                             "a package marker has been visible for a duration (raises with its ID)",
                             {Duration("for", "how long it must stay in view", 0.5)},

@@ -105,6 +105,7 @@ std::optional<FaultLabel> LegacyFaultLabel(const std::vector<hw::sim::FaultRecor
 
 std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages) {
   if (call.name == "all_placed") return packages.placed == packages.total;
+  if (call.name == "some_placed") return packages.placed > 0;
   return std::nullopt;
 }
 

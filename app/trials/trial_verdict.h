@@ -46,8 +46,9 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
                     const ConditionHolds& holds, TrialResult* result);
 
 // The guards a trial's verdict answers from the world rather than from the behaviours:
-// `all_placed` — every package of the world rests in its destination slot (`packages`, from
-// ObservePackages). nullopt for any other guard (the behaviours answer it).
+// `all_placed` — every package of the world rests in its destination slot; `some_placed` — at
+// least one does (`packages`, from ObservePackages). nullopt for any other guard (the behaviours
+// answer it).
 std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages);
 
 

@@ -18,8 +18,11 @@ TEST(TrialVerdict, AllPlacedIsAnsweredFromTheWorldsTally) {
   tally.total = 4;
   tally.placed = 3;
   EXPECT_EQ(ObservedGuard(Call("all_placed"), tally), false);
+  EXPECT_EQ(ObservedGuard(Call("some_placed"), tally), true);
   tally.placed = 4;
   EXPECT_EQ(ObservedGuard(Call("all_placed"), tally), true);
+  tally.placed = 0;
+  EXPECT_EQ(ObservedGuard(Call("some_placed"), tally), false);
   // Guards the world does not observe are the behaviours' to answer.
   EXPECT_EQ(ObservedGuard(Call("holding_object"), tally), std::nullopt);
 }

@@ -349,8 +349,8 @@ std::string FormatJunit(const std::vector<JunitSuite>& suites) {
     body += JunitSuiteXml(*suite.file, *suite.runs, suite.engine,
                           suite.file->file + " [" + suite.engine + "]");
   }
-  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites " + JunitTotals(total) +
-         ">\n" + body + "</testsuites>\n";
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites " + JunitTotals(total) + ">\n" +
+         body + "</testsuites>\n";
 }
 
 int ScenarioRun::passed() const {

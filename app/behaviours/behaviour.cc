@@ -70,10 +70,9 @@ ParameterSpec WaypointList(std::string name, std::string description) {
   spec.name = std::move(name);
   spec.description = std::move(description);
   spec.list = true;
-  spec.fields = {Length("x", "waypoint x in the world frame"),
-                 Length("y", "waypoint y in the world frame"),
-                 Length("z", "waypoint z in the world frame"),
-                 Angle("yaw", "heading at the waypoint")};
+  spec.fields = {
+      Length("x", "waypoint x in the world frame"), Length("y", "waypoint y in the world frame"),
+      Length("z", "waypoint z in the world frame"), Angle("yaw", "heading at the waypoint")};
   return spec;
 }
 
@@ -87,7 +86,8 @@ dsl::Parameter CheckerParameter(const ParameterSpec& spec) {
   parameter.default_value = spec.default_value;
   parameter.choices = spec.choices;
   parameter.list = spec.list;
-  for (const ParameterSpec& field : spec.fields) parameter.fields.push_back(CheckerParameter(field));
+  for (const ParameterSpec& field : spec.fields)
+    parameter.fields.push_back(CheckerParameter(field));
   return parameter;
 }
 
@@ -99,7 +99,8 @@ dsl::BehaviourSignature BehaviourDefinition::Signature() const {
   signature.kind = kind;
   signature.summary = description;
   signature.waits_for_outcome = waits_for_outcome;
-  for (const ParameterSpec& spec : parameters) signature.parameters.push_back(CheckerParameter(spec));
+  for (const ParameterSpec& spec : parameters)
+    signature.parameters.push_back(CheckerParameter(spec));
   return signature;
 }
 

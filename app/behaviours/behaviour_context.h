@@ -43,11 +43,11 @@ struct MissionMemory {
   bool airborne_commanded = false;
   double ground_height = 0.0;  // body height when landed at the start
   ServoTarget target_kind = ServoTarget::kNone;
-  int target_marker = -1;          // marker being servoed on / picked
-  bool target_acquired = false;    // its marker has been seen since the servo started
-  std::optional<int> held_marker;  // package marker held since the grip engaged
-  bool carrying = false;           // the switch has reported the package held
-  std::set<int> placed_markers;    // packages released (the robot's belief, not the world's)
+  int target_marker = -1;              // marker being servoed on / picked
+  bool target_acquired = false;        // its marker has been seen since the servo started
+  std::optional<int> held_marker;      // package marker held since the grip engaged
+  bool carrying = false;               // the switch has reported the package held
+  std::set<int> placed_markers;        // packages released (the robot's belief, not the world's)
   std::vector<Eigen::Vector4d> route;  // follow_route: waypoints x, y, z, yaw (issue 15)
   int route_index = -1;                // the waypoint flown to last (-1: no route)
   Eigen::Vector3d held_plate_offset = Eigen::Vector3d::Zero();  // package centre -> plate, yaw

@@ -49,8 +49,8 @@ RobotMissionCheck CheckMissionForRobot(const std::string& path, const std::strin
     check.result.diagnostics.push_back(std::move(diagnostic));
     return check;
   }
-  check.result =
-      dsl::CheckMissionText(text, path, *check.vocabulary, dsl::FileSystemImportResolver(), options);
+  check.result = dsl::CheckMissionText(text, path, *check.vocabulary,
+                                       dsl::FileSystemImportResolver(), options);
   return check;
 }
 

@@ -57,8 +57,8 @@ int ListBehaviours(const CommandContext& context, const std::string& robot) {
         if (parameter.list) {
           type = "a list of (";
           for (std::size_t f = 0; f < parameter.fields.size(); ++f) {
-            type += (f > 0 ? ", " : "") + parameter.fields[f].name + ": " +
-                    phrase(parameter.fields[f]);
+            type +=
+                (f > 0 ? ", " : "") + parameter.fields[f].name + ": " + phrase(parameter.fields[f]);
           }
           type += ")";
         }

@@ -63,9 +63,10 @@ std::optional<EngineKind> EngineFromOptions(const boost::program_options::variab
 }
 
 void AddSetOption(boost::program_options::options_description& options) {
-  options.add_options()("set", po::value<std::vector<std::string>>()->composing(),
-                        "NAME=VALUE: run with this value of the mission's `param NAME` (repeatable; "
-                        "e.g. --set approach_height=1.9m)");
+  options.add_options()(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "NAME=VALUE: run with this value of the mission's `param NAME` (repeatable; "
+      "e.g. --set approach_height=1.9m)");
 }
 
 dsl::CheckOptions CheckOptionsFromSet(const boost::program_options::variables_map& values) {

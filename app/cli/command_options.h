@@ -7,8 +7,8 @@
 #include <string>
 
 #include "app/cli/commands.h"
-#include "dsl/checker.h"
 #include "app/trials/engine_registry.h"
+#include "dsl/checker.h"
 
 namespace sortie::app {
 

@@ -51,7 +51,6 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
 // answer it).
 std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages);
 
-
 // --- Failure diagnosis (issue 16 replaces it with a diagnosis from what was observed) -----------
 
 // The Table 6.4 failure mode a fault kind maps to ("" for faults outside the table). Legacy: it
@@ -64,7 +63,6 @@ struct FaultLabel {
   std::string detail;
 };
 std::optional<FaultLabel> LegacyFaultLabel(const std::vector<hw::sim::FaultRecord>& fault_log);
-
 
 // Replaces a failure mode the mission did not declare (mission_incomplete,
 // success_condition_unmet) with `diagnosis`, if any: mode = the diagnosed one, detail = its

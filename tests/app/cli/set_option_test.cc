@@ -35,7 +35,8 @@ CliResult Sortie(std::vector<std::string> args) {
 // Takes off, hovers `hover` and lands (uav robot on the shipped warehouse world).
 const std::string kMission = std::string(R"(mission set_test
 robot uav
-world ")") + SORTIE_SOURCE_DIR + R"(/missions/worlds/warehouse.toml"
+world ")") + SORTIE_SOURCE_DIR +
+                             R"(/missions/worlds/warehouse.toml"
 tick 50 Hz
 initial Landed
 operator event Takeoff

@@ -117,8 +117,7 @@ TEST_F(TestCommandTest, JunitIsOneDocumentWithATestcasePerScenario) {
       SortieTest({Write("fails.scenario", text), "--engine", "interp", "--format", "junit"});
   EXPECT_EQ(run.code, kExitFailure);
   EXPECT_EQ(run.out.rfind("<?xml", 0), 0u) << run.out;
-  EXPECT_NE(run.out.find("<testsuites tests=\"2\" failures=\"1\" errors=\"0\">"),
-            std::string::npos)
+  EXPECT_NE(run.out.find("<testsuites tests=\"2\" failures=\"1\" errors=\"0\">"), std::string::npos)
       << run.out;
   EXPECT_NE(run.out.find("<testcase classname=\"scratch.mission [interp]\" name=\"goes and "
                          "finishes\">\n    </testcase>"),
@@ -157,7 +156,8 @@ TEST_F(TestCommandTest, EngineMsmForAMissionWithoutAMachineRefusesWithExitTwo) {
 
 TEST_F(TestCommandTest, BothEnginesRunTheShippedScenarios) {
   const std::string scenarios = std::string(SORTIE_SOURCE_DIR) + "/missions/tests/";
-  const CommandRun run = SortieTest({scenarios + "uav_basic.scenario", scenarios + "pick_place.scenario"});
+  const CommandRun run =
+      SortieTest({scenarios + "uav_basic.scenario", scenarios + "pick_place.scenario"});
   EXPECT_EQ(run.code, kExitOk) << run.out << run.err;
   EXPECT_NE(run.out.find("PASS [msm]"), std::string::npos) << run.out;
   EXPECT_EQ(run.out.find("FAIL"), std::string::npos) << run.out;

@@ -16,8 +16,8 @@
 namespace sortie::app {
 
 enum class TrialOutcome {
-  kSuccess,  // the mission's declared success outcome was reached and its conditions held (for
-             // a mission declaring none, legacy: every package of the world placed, no crash)
+  kSuccess,  // the mission's declared success outcome was reached and its conditions held
+             // (a mission declaring none never succeeds: app/trials/trial_verdict.h)
   kFailure,  // anything else; TrialResult::failure_mode says which
 };
 
@@ -35,8 +35,8 @@ inline constexpr std::string_view kCameraStopped = "camera_stopped";
 inline constexpr std::string_view kCrash = "crash";      // collision or fall detected by the world
 inline constexpr std::string_view kTimeout = "timeout";  // the trial's sim-time budget ran out
 inline constexpr std::string_view kManual = "manual";    // a (simulated) safety pilot took over
-// The trial ended without reaching an outcome the mission declares (or, for a mission that
-// declares none, without placing every package): landed, rested in a safe state, out of time.
+// The trial ended without reaching an outcome the mission declares: landed, rested in a safe
+// state, out of time, or a final state without an outcome.
 inline constexpr std::string_view kMissionIncomplete = "mission_incomplete";
 // The mission reached a final state declared `success` but a `success when` condition failed.
 inline constexpr std::string_view kSuccessConditionUnmet = "success_condition_unmet";

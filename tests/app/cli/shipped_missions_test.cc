@@ -87,8 +87,8 @@ TEST(ShippedMissions, TheInspectionRouteIsSetFromTheCommandLine) {
   EXPECT_EQ(run.code, kExitOk) << run.out << run.err;
   EXPECT_NE(run.out.find("waypoint 2 of 2"), std::string::npos) << run.out;
   EXPECT_EQ(run.out.find("waypoint 3 of"), std::string::npos) << run.out;
-  const CliResult wrong = Sortie({"run", kMissions + "inspection.mission", "--db", db, "--set",
-                                  "route=[(-1 m, 1 m, 1.2 m)]"});
+  const CliResult wrong = Sortie(
+      {"run", kMissions + "inspection.mission", "--db", db, "--set", "route=[(-1 m, 1 m, 1.2 m)]"});
   EXPECT_EQ(wrong.code, kExitUsage) << wrong.err;
 }
 

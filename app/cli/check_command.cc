@@ -1,6 +1,6 @@
 // `sortie check FILE...`: parse and check mission files, print diagnostics (text on stderr, or
 // one JSON document on stdout with --format json). Exit 0 when clean or warnings only, 1 when a
-// mission has errors, 2 for usage errors or unreadable input.
+// mission has errors, 2 for usage errors, unreadable input or a bad `--set NAME=VALUE`.
 #include <string>
 #include <vector>
 
@@ -50,11 +50,21 @@ int ListBehaviours(const CommandContext& context, const std::string& robot) {
     // Each parameter's unit and description, from the behaviour's one definition.
     if (const BehaviourDefinition* definition = RobotBehaviours().Find(signature.name)) {
       for (const ParameterSpec& parameter : definition->parameters) {
-        context.out << "\t  " << parameter.name << ": "
-                    << (parameter.type == dsl::ValueType::kNumber
-                            ? dsl::DimensionPhrase(parameter.dimension)
-                            : dsl::TypePhrase(parameter.type))
-                    << ", " << parameter.description << "\n";
+        const auto phrase = [](const ParameterSpec& p) -> std::string {
+          return p.type == dsl::ValueType::kNumber ? dsl::DimensionPhrase(p.dimension)
+                                                   : dsl::TypePhrase(p.type);
+        };
+        std::string type = phrase(parameter);
+        if (parameter.list) {
+          type = "a list of (";
+          for (std::size_t f = 0; f < parameter.fields.size(); ++f) {
+            type +=
+                (f > 0 ? ", " : "") + parameter.fields[f].name + ": " + phrase(parameter.fields[f]);
+          }
+          type += ")";
+        }
+        context.out << "\t  " << parameter.name << ": " << type << ", " << parameter.description
+                    << "\n";
       }
     }
   }
@@ -73,6 +83,7 @@ int CheckCommand(const CommandContext& context) {
       "hardware", po::value<std::string>(),
       "check a hardware file (robot.toml) too: every problem with its line, opening nothing")(
       "file", po::value<std::vector<std::string>>(), "mission files");
+  AddSetOption(options);
   po::positional_options_description positional;
   positional.add("file", -1);
   const auto parsed =
@@ -101,13 +112,14 @@ int CheckCommand(const CommandContext& context) {
     return kExitUsage;
   }
   const auto files = parsed->values["file"].as<std::vector<std::string>>();
+  const dsl::CheckOptions check_options = CheckOptionsFromSet(parsed->values);
   bool unreadable = false;
   int total_errors = 0, total_warnings = 0;
   std::string json = "{\"files\":[";
   for (std::size_t i = 0; i < files.size(); ++i) {
-    const RobotMissionCheck check = CheckMissionForRobot(files[i], robot);
+    const RobotMissionCheck check = CheckMissionForRobot(files[i], robot, check_options);
     const dsl::CheckResult& result = check.result;
-    unreadable = unreadable || result.input_unreadable;
+    unreadable = unreadable || result.input_unreadable || HasOverrideErrors(result);
     const int errors = result.ErrorCount();
     const int warnings = result.WarningCount();
     total_errors += errors;

@@ -160,6 +160,7 @@ int RunCommand(const CommandContext& context) {
       "record each trial's time series in the database at RATE Hz of simulated time, or `off` "
       "(docs/database.md, trial_samples)");
   AddEngineOptions(options);
+  AddSetOption(options);  // issue 15
   po::positional_options_description positional;
   positional.add("mission", 1);
   const auto parsed =
@@ -277,12 +278,27 @@ int RunCommand(const CommandContext& context) {
   const std::string mission_path = values.count("mission") ? values["mission"].as<std::string>()
                                    : resumed               ? resumed->mission_path
                                              : ShippedPath("missions/pick_place.mission");
+  // Issue 15: `--set NAME=VALUE` overrides; a resumed campaign re-applies the ones it recorded.
+  dsl::CheckOptions check_options = CheckOptionsFromSet(values);
+  if (resumed) {
+    try {
+      TrialDatabase::Options read_only;
+      read_only.mode = TrialDatabase::Mode::kReadOnly;
+      if (!ResumedOverrides(TrialDatabase(db_path, read_only).CampaignParameters(resumed->id),
+                            resumed->id, context.err, &check_options)) {
+        return kExitUsage;
+      }
+    } catch (const TrialDatabaseError& error) {
+      context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+      return kExitUsage;
+    }
+  }
   LoadedRun loaded;
   if (!LoadRun(mission_path,
                resumed                 ? resumed->world
                : values.count("world") ? values["world"].as<std::string>()
                                        : "",
-               faults_path, context.err, &loaded)) {
+               faults_path, context.err, &loaded, check_options)) {
     return loaded.exit_code;
   }
   if (resumed && Sha256Hex(loaded.faults_text) != resumed->fault_scenario_hash &&
@@ -453,6 +469,7 @@ int RunCommand(const CommandContext& context) {
       spec.max_time = setup.max_sim_time;
       spec.sample_rate = setup.sample_rate_hz;
       spec.parameters = RunParametersJson(setup, monitor_address.has_value());
+      spec.mission_parameters = CampaignParametersOf(*setup.model);  // issue 15
       campaign_id = database->CreateCampaign(spec);
       if (shard) RecordCampaignShard(db_path, campaign_id, *shard);
     }

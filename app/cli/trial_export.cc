@@ -97,8 +97,10 @@ TrialExport ExportTrialMcap(const TrialDatabase& database, std::int64_t campaign
     out.error = error.what();
     return out;
   }
+  dsl::CheckOptions check_options;  // the mission's parameters as the campaign ran them
+  ResumedOverrides(database.CampaignParameters(campaign_id), campaign_id, errors, &check_options);
   if (!LoadRun(inputs->PathOf("mission"), inputs->PathOf("world"), inputs->PathOf("faults"), errors,
-               &loaded)) {
+               &loaded, check_options)) {
     out.error = "the recorded mission no longer loads: " + errors.str();
     return out;
   }

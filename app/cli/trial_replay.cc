@@ -155,8 +155,12 @@ ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campa
   }
   std::ostringstream load_errors;
   LoadedRun loaded;
+  // The mission's parameters as the campaign ran them (--set overrides, issue 15).
+  dsl::CheckOptions check_options;
+  ResumedOverrides(database.CampaignParameters(campaign_id), campaign_id, load_errors,
+                   &check_options);
   if (!LoadRun(inputs->PathOf("mission"), inputs->PathOf("world"), inputs->PathOf("faults"),
-               load_errors, &loaded)) {
+               load_errors, &loaded, check_options)) {
     report.problem = "the recorded inputs no longer load: " + load_errors.str();
     return report;
   }

@@ -219,6 +219,16 @@ CREATE TABLE hardware_trials (
   PRIMARY KEY (campaign_id, trial_index),
   FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
 ) WITHOUT ROWID;
+
+-- Issue 15: the mission parameters (`param`) a campaign ran with, `--set` overrides marked.
+CREATE TABLE campaign_parameters (
+  campaign_id INTEGER NOT NULL REFERENCES campaigns (id) ON DELETE CASCADE,
+  position    INTEGER NOT NULL CHECK (position >= 0),
+  name        TEXT NOT NULL,
+  value       TEXT NOT NULL,
+  overridden  INTEGER NOT NULL CHECK (overridden IN (0, 1)),
+  PRIMARY KEY (campaign_id, position)
+) WITHOUT ROWID;
 )sql";
 
 // The migrations: kMigrations[v - 1] takes version v to v + 1.
@@ -766,12 +776,41 @@ std::int64_t TrialDatabase::CreateCampaign(const CampaignSpec& spec) {
           .BindBlob(6, f.content);
       file.Run();
     }
+    // Issue 15: the mission's `param` values, in declaration order.
+    Statement parameter(impl.db, impl.path_text,
+                        "INSERT INTO campaign_parameters (campaign_id, position, name, value, "
+                        "overridden) VALUES (?1, ?2, ?3, ?4, ?5)");
+    for (std::size_t i = 0; i < spec.mission_parameters.size(); ++i) {
+      const CampaignParameter& p = spec.mission_parameters[i];
+      parameter.Bind(1, id)
+          .Bind(2, static_cast<std::int64_t>(i))
+          .Bind(3, std::string_view(p.name))
+          .Bind(4, std::string_view(p.value))
+          .Bind(5, std::int64_t{p.overridden ? 1 : 0});
+      parameter.Run();
+    }
     impl.Exec("COMMIT", "creating a campaign");
     return id;
   } catch (...) {
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+}
+
+std::vector<CampaignParameter> TrialDatabase::CampaignParameters(std::int64_t campaign_id) const {
+  ReadCampaign(campaign_id);  // throws kNoSuchCampaign
+  Statement exists(impl_->db, impl_->path_text,
+                   "SELECT count(*) FROM sqlite_master WHERE name = 'campaign_parameters'");
+  if (!exists.Step() || exists.Int(0) == 0) return {};  // a file from before issue 15
+  Statement select(impl_->db, impl_->path_text,
+                   "SELECT name, value, overridden FROM campaign_parameters WHERE campaign_id = ?1 "
+                   "ORDER BY position");
+  select.Bind(1, campaign_id);
+  std::vector<CampaignParameter> parameters;
+  while (select.Step()) {
+    parameters.push_back({select.Text(0), select.Text(1), select.Int(2) != 0});
+  }
+  return parameters;
 }
 
 CampaignRecord TrialDatabase::ReadCampaign(std::int64_t campaign_id) const {
@@ -855,6 +894,7 @@ std::vector<std::string> TrialDatabase::MissingFeatures() const {
         "campaign inputs by content (sortie replay; --resume's full comparison): schema 2");
     missing.push_back("trial samples (sortie replay, export, plot): schema 2");
     missing.push_back("hardware trial marks (sortie run --hardware): schema 2");
+    missing.push_back("the mission parameters a campaign ran with (--set): schema 2");
   }
   return missing;
 }

@@ -66,6 +66,15 @@ struct CampaignFile {
 
 // What a campaign is, as given by `sortie run`. Text fields are stored verbatim; hashes are
 // computed by CreateCampaign (SHA-256, hex, so `sha256sum mission.sm` matches).
+// Issue 15: one `param` of the mission as a campaign ran it: its effective value as written
+// (`1.9m`, or the declaration's text) and whether `--set` overrode it.
+struct CampaignParameter {
+  std::string name;
+  std::string value;
+  bool overridden = false;
+  friend bool operator==(const CampaignParameter&, const CampaignParameter&) = default;
+};
+
 struct CampaignSpec {
   std::string mission_name;         // `mission NAME` in the file
   std::string mission_path;         // as given on the command line
@@ -88,6 +97,8 @@ struct CampaignSpec {
   double sample_rate = 0.0;         // Hz of the trials' samples; 0: none (--samples off)
   std::string sortie_source;        // "" = this build's SortieSourceHash()
   // The campaign is recorded by content (content_recorded = 1) iff `files` is not empty.
+  // Issue 15: the mission's `param` values the campaign ran with (campaign_parameters table).
+  std::vector<CampaignParameter> mission_parameters;
 };
 
 // A campaign as stored.
@@ -185,6 +196,8 @@ class TrialDatabase {
   CampaignRecord ReadCampaign(std::int64_t campaign_id) const;
   std::vector<CampaignRecord> Campaigns() const;       // by id
   std::optional<std::int64_t> LatestCampaign() const;  // highest id; empty if none
+  // Issue 15: CampaignSpec::parameters as stored, in declaration order (throws kNoSuchCampaign).
+  std::vector<CampaignParameter> CampaignParameters(std::int64_t campaign_id) const;
 
   // Writes one finished trial and all its rows in one transaction. Throws kDuplicateTrial if the
   // trial is already stored, kNoSuchCampaign, kBusy; on any throw nothing of the trial is stored.

@@ -131,6 +131,19 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
       "trials\n");
 }
 
+// Issue 15: the `param` values a campaign ran with, overrides marked, in declaration order.
+TEST(TrialDatabase, CampaignParametersRoundTripInOrder) {
+  TempDirectory dir("parameters");
+  TrialDatabase database(dir / "sortie.db");
+  CampaignSpec spec = TestCampaignSpec(3, 10);
+  spec.mission_parameters = {{"approach_height", "1.9m", true}, {"hover_time", "3 s", false}};
+  const std::int64_t with = database.CreateCampaign(spec);
+  const std::int64_t without = database.CreateCampaign(TestCampaignSpec(3, 20));
+  EXPECT_EQ(database.CampaignParameters(with), spec.mission_parameters);
+  EXPECT_TRUE(database.CampaignParameters(without).empty());
+  EXPECT_EQ(ErrorKindOf([&] { database.CampaignParameters(99); }), Kind::kNoSuchCampaign);
+}
+
 TEST(TrialDatabase, ReopeningKeepsEverythingAndCampaignIdsCount) {
   TempDirectory dir("reopen");
   const auto path = dir / "sortie.db";

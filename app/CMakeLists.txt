@@ -3,7 +3,8 @@
 #   sortie_app_robot      app/robot/       -> controllers, hw, world
 #   sortie_app_behaviours app/behaviours/  -> sortie_app_robot, dsl
 #   sortie_app_trials     app/trials/      -> sortie_app_behaviours, sortie_app_robot, hw/sim,
-#                                             the compiled MSM machines, sqlite
+#                                             the compiled MSM machines, sqlite, nlohmann-json,
+#                                             OpenSSL (libcrypto)
 #   sortie_app_stats      app/stats/       -> sortie_app_trials (the database's read side)
 #   sortie_app_cli        app/cli/         -> every room, Boost.Program_options (nothing else)
 # sortie_app is all of them, for the executable and the tests.
@@ -92,13 +93,14 @@ sortie_library(sortie_app_behaviours SOURCES ${_behaviour_sources}
 sortie_app_room_sources(_trial_sources trials)
 sortie_library(sortie_app_trials SOURCES ${_trial_sources}
                DEPS sortie_app_behaviours sortie_app_robot sortie_dsl sortie_hw_sim
-                    sortie_msm_machines SQLite::SQLite3 Threads::Threads)
+                    sortie_msm_machines SQLite::SQLite3 Threads::Threads nlohmann_json::nlohmann_json
+                    OpenSSL::Crypto)
 sortie_app_room_sources(_stats_sources stats)
 sortie_library(sortie_app_stats SOURCES ${_stats_sources} DEPS sortie_app_trials)
 sortie_app_room_sources(_cli_sources cli)
 sortie_library(sortie_app_cli SOURCES ${_cli_sources}
                DEPS sortie_app_trials sortie_app_stats sortie_app_behaviours sortie_app_robot
-                    sortie_dsl Boost::program_options)
+                    sortie_dsl sortie_console Boost::program_options sortie_app_hardware)
 # The version the CLI prints and the trial database stamps on campaigns.
 target_compile_definitions(sortie_app_cli PRIVATE SORTIE_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(sortie_app_trials PRIVATE SORTIE_VERSION="${PROJECT_VERSION}")
@@ -133,3 +135,7 @@ if(SORTIE_BUILD_TESTS)
   cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL
                  target_link_libraries app_tests PRIVATE sortie_msm_sample_machines)
 endif()
+
+# app/hardware (issue 18): the hardware session and the vehicle server, its own room.
+add_subdirectory(hardware)
+add_subdirectory(console)  # the operator's live console (issue 20)

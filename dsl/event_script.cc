@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 
 #include "dsl/parser.h"
@@ -41,6 +42,10 @@ std::optional<double> ParseDuration(std::string_view text, std::string* error) {
   if (!value) return std::nullopt;
   if (value->type != ValueType::kNumber || value->dimension != Dimension::kTime) {
     *error = "expected a duration such as '3.5 s', got '" + std::string(text) + "'";
+    return std::nullopt;
+  }
+  if (!std::isfinite(value->number) || value->number < 0.0) {
+    *error = "time '" + std::string(TrimSpaces(text)) + "' must be finite and not negative";
     return std::nullopt;
   }
   return value->number;
@@ -169,27 +174,9 @@ std::string PostEventCall(Engine& engine, const EventCall& call) {
 std::optional<EventScript> ParseEventScript(std::string_view text, const std::string& file,
                                             std::string* error) {
   EventScript script;
-  int line_number = 0;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(start, end - start);
-    start = end + 1;
-    ++line_number;
-    bool in_string = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      if (line[i] == '"') in_string = !in_string;
-      if (line[i] == '#' && !in_string) {
-        line = line.substr(0, i);
-        break;
-      }
-    }
-    line = TrimSpaces(line);
-    if (line.empty()) {
-      if (end == text.size()) break;
-      continue;
-    }
+  for (const ScriptLine& script_line : ScriptLines(text)) {
+    const int line_number = script_line.number;
+    const std::string_view line = script_line.text;
     auto fail = [&](const std::string& reason) {
       *error = file + ":" + std::to_string(line_number) + ": " + reason;
       return std::nullopt;
@@ -242,7 +229,6 @@ std::optional<EventScript> ParseEventScript(std::string_view text, const std::st
     if (!call) return fail(reason);
     entry.call = std::move(*call);
     script.entries.push_back(std::move(entry));
-    if (end == text.size()) break;
   }
   std::stable_sort(script.entries.begin(), script.entries.end(),
                    [](const ScriptEntry& a, const ScriptEntry& b) {
@@ -251,6 +237,30 @@ std::optional<EventScript> ParseEventScript(std::string_view text, const std::st
                      return a_timed && b_timed && a.time < b.time;
                    });
   return script;
+}
+
+std::vector<ScriptProblem> CheckEventScript(const MissionModel& model, const EventScript& script) {
+  std::vector<ScriptProblem> problems;
+  for (const ScriptEntry& entry : script.entries) {
+    if (entry.trigger == ScriptEntry::Trigger::kOnEnter && model.FindState(entry.state) < 0) {
+      problems.push_back({"E010", entry.line, entry.state, "unknown state '" + entry.state + "'",
+                          "mission " + model.name + " has no such state"});
+    }
+    if (model.FindEvent(entry.call.name) < 0) {
+      problems.push_back({"E011", entry.line, entry.call.name,
+                          "unknown event '" + entry.call.name + "'",
+                          "mission " + model.name + " declares no such event"});
+      continue;
+    }
+    int event = -1;
+    std::vector<Value> arguments;
+    const std::string reason = ResolveEventCall(model, entry.call, &event, &arguments);
+    if (!reason.empty()) {
+      problems.push_back({"E043", entry.line, entry.call.name, reason,
+                          "arguments are named: `Go(x: 1 m, yaw: 90 deg)`"});
+    }
+  }
+  return problems;
 }
 
 EventScriptRunner::EventScriptRunner(EventScript script, Engine& engine)

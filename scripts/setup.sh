@@ -9,9 +9,13 @@ packages=(
   libboost-dev libboost-program-options-dev
   libeigen3-dev libbullet-dev libfcl-dev liboctomap-dev libtomlplusplus-dev
   libsqlite3-dev sqlite3
+  nlohmann-json3-dev libssl-dev  # app/trials: JSON read back from the database, SHA-256 (EVP, also MAVLink signing)
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev  # tests/peer: the Ipopt peer of the DDP MPC (optional at build time)
+  libopencv-dev libopencv-contrib-dev  # hw/camera: VideoCapture, calib3d, cv::aruco (~650 MB)
   graphviz
+  clang libclang-rt-14-dev  # scripts/sanitize.sh: clang's UBSan build and libFuzzer
+  chromium chromium-driver       # tests/peer/console: the browser test (playwright-core)
 )
 
 missing=()

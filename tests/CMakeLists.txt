@@ -1,16 +1,42 @@
 # One GoogleTest executable per component folder, mirroring the source tree.
-foreach(component dsl controllers world hw app)
+foreach(component base dsl controllers world hw app)
   file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cc"
                                        "${CMAKE_CURRENT_SOURCE_DIR}/${component}/*/*_test.cc")
+  list(FILTER _sources EXCLUDE REGEX "/app/hardware/")  # app_hardware_tests, below
   if(_sources)
     if(component STREQUAL "hw")
-      set(_deps sortie_hw sortie_hw_sim)
+      list(FILTER _sources EXCLUDE REGEX "/hw/(dynamixel|camera)/")  # their own executables below
+      set(_deps sortie_hw sortie_hw_sim sortie_hw_mavlink)
     else()
       set(_deps sortie_${component})
     endif()
     sortie_test(${component}_tests SOURCES ${_sources} DEPS ${_deps})
   endif()
 endforeach()
+
+file(GLOB _app_hardware_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/app/hardware/*_test.cc")
+sortie_test(app_hardware_tests SOURCES ${_app_hardware_tests} DEPS sortie_app_hardware sortie_app_robot)
+
+# Issue 19: the DYNAMIXEL driver against the simulated servo bus on a pty, and the ArUco camera.
+file(GLOB _dynamixel_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hw/dynamixel/*_test.cc")
+sortie_test(hw_dynamixel_tests SOURCES ${_dynamixel_sources} DEPS sortie_hw_dynamixel)
+file(GLOB _camera_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hw/camera/*_test.cc")
+if(_camera_sources AND TARGET sortie_hw_camera)
+  sortie_test(hw_camera_tests SOURCES ${_camera_sources} DEPS sortie_hw_camera)
+endif()
+
+# Real signals on the real binary (issue 17): a shell test driving `sortie run` and sqlite3.
+add_test(NAME RunSignals.SigintStopsACampaignAndItsResumeEqualsTheUninterruptedOne
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_signals_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(RunSignals.SigintStopsACampaignAndItsResumeEqualsTheUninterruptedOne
+                     PROPERTIES TIMEOUT 900)
+add_test(NAME RunResume.TakesTheRecordAndRefusesADifferentWorldFaultsOrEngine
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_resume_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_exit_codes_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
 
 sortie_test(layering_tests SOURCES layering/layering_test.cc layering/include_rules.cc DEPS)
 
@@ -37,3 +63,16 @@ endif()
 if(SORTIE_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# MAVLink conformance against node-mavlink + mavlink-mappings (issue 18): the codec on
+# stdin/stdout for the Node script, which npm installs from the committed lock file. Without
+# node the test reports itself skipped.
+add_executable(mavlink_peer_codec peer/mavlink/mavlink_peer_codec.cc)
+sortie_target_flags(mavlink_peer_codec)
+target_link_libraries(mavlink_peer_codec PRIVATE sortie_hw_mavlink)
+add_test(NAME mavlink_node_conformance
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/peer/mavlink/run_conformance.sh"
+                 "$<TARGET_FILE:mavlink_peer_codec>" "${CMAKE_CURRENT_BINARY_DIR}/peer_mavlink")
+set_tests_properties(mavlink_node_conformance PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+add_subdirectory(console)  # the live console's tests and Node peers (issue 20)

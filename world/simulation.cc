@@ -9,8 +9,8 @@
 #include <limits>
 #include <numbers>
 
+#include "base/check.h"
 #include "world/aerodynamics.h"
-#include "world/check.h"
 
 namespace sortie::world {
 namespace {
@@ -58,7 +58,7 @@ std::unique_ptr<btCollisionShape> MakeShape(const Shape& shape) {
     case ShapeKind::kCapsule:
       return std::make_unique<btCapsuleShapeZ>(shape.radius, shape.length);
   }
-  SORTIE_WORLD_CHECK(false, "unknown shape kind");
+  SORTIE_CHECK(false, "unknown shape kind");
 }
 
 double WrapAngle(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
@@ -640,8 +640,8 @@ Simulation::Simulation(const WorldDescription& world, std::shared_ptr<const octo
                        const SimulationConfig& config, double initial_shoulder,
                        double initial_elbow)
     : impl_(std::make_unique<Impl>()) {
-  SORTIE_WORLD_CHECK(config.time_step > 0.0 && config.time_step <= 0.01,
-                     "simulation time step must lie in (0, 10 ms]");
+  SORTIE_CHECK(config.time_step > 0.0 && config.time_step <= 0.01,
+               "simulation time step must lie in (0, 10 ms]");
   impl_->world = world;
   impl_->config = config;
   impl_->statics = world.AllStaticObjects();
@@ -764,7 +764,7 @@ void Simulation::SetMagnetHoldingForce(std::optional<double> newtons) {
 MagnetState Simulation::Magnet() const { return impl_->magnet; }
 
 void Simulation::ApplyPackageImpulse(int index, const Eigen::Vector3d& impulse_world) {
-  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  SORTIE_CHECK(index >= 0 && index < package_count(), "package index out of range");
   btRigidBody& rigid = *impl_->packages[static_cast<std::size_t>(index)];
   rigid.activate(true);
   rigid.applyCentralImpulse(ToBullet(impulse_world));
@@ -778,8 +778,7 @@ std::optional<Eigen::Isometry3d> Simulation::AttachedPackageInGripper() const {
 }
 
 bool Simulation::WithinAttachTolerance(int package_index) const {
-  SORTIE_WORLD_CHECK(package_index >= 0 && package_index < package_count(),
-                     "package index out of range");
+  SORTIE_CHECK(package_index >= 0 && package_index < package_count(), "package index out of range");
   return impl_->WithinTolerance(package_index);
 }
 
@@ -788,19 +787,19 @@ Eigen::Isometry3d Simulation::EndEffectorPose() const { return impl_->EndEffecto
 int Simulation::package_count() const { return static_cast<int>(impl_->packages.size()); }
 
 BodyState Simulation::PackageState(int index) const {
-  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  SORTIE_CHECK(index >= 0 && index < package_count(), "package index out of range");
   const btRigidBody& rigid = *impl_->packages[static_cast<std::size_t>(index)];
   return {FromBullet(rigid.getWorldTransform()), FromBullet(rigid.getLinearVelocity()),
           FromBullet(rigid.getAngularVelocity())};
 }
 
 bool Simulation::PackageSleeping(int index) const {
-  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  SORTIE_CHECK(index >= 0 && index < package_count(), "package index out of range");
   return impl_->packages[static_cast<std::size_t>(index)]->getActivationState() == ISLAND_SLEEPING;
 }
 
 void Simulation::SetPackagePose(int index, const Eigen::Isometry3d& pose) {
-  SORTIE_WORLD_CHECK(index >= 0 && index < package_count(), "package index out of range");
+  SORTIE_CHECK(index >= 0 && index < package_count(), "package index out of range");
   if (impl_->attached && *impl_->attached == index) impl_->Release();
   btRigidBody& rigid = *impl_->packages[static_cast<std::size_t>(index)];
   rigid.setWorldTransform(ToBullet(pose));

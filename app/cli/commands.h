@@ -10,9 +10,12 @@ namespace sortie::app {
 
 // Exit codes shared by every subcommand (DESIGN.md, "The command line").
 enum ExitCode : int {
-  kExitOk = 0,       // success
-  kExitFailure = 1,  // the mission has errors, or a trial / test failed
-  kExitUsage = 2,    // bad usage or unreadable input
+  kExitOk = 0,             // success
+  kExitFailure = 1,        // the mission has errors, or a trial / test failed
+  kExitUsage = 2,          // bad usage or unreadable input
+  kExitInternalError = 3,  // an exception nothing expected: a bug in sortie (main.cc)
+  // A campaign stopped by a signal exits 128 + the signal (130 SIGINT, 143 SIGTERM).
+  kExitSignalBase = 128,
 };
 
 struct CommandContext {
@@ -38,6 +41,7 @@ int GraphCommand(const CommandContext& context);
 int CompileCommand(const CommandContext& context);
 int StatsCommand(const CommandContext& context);
 int TestCommand(const CommandContext& context);
+int VehicleCommand(const CommandContext& context);  // issue 18: the simulator as a MAVLink vehicle
 
 // The whole command line: `sortie [--help|--version] SUBCOMMAND [ARGS...]`.
 int Main(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

@@ -1,10 +1,14 @@
 // `sortie run`: one simulated trial of a mission, or a campaign of seeded trials logged to the
 // trial database. With no mission, the shipped default campaign: pick_place on the warehouse
 // world with the thesis's fault mix (Table 6.4).
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -14,6 +18,7 @@
 
 #include "app/behaviours/robot_vocabulary.h"
 #include "app/cli/command_options.h"
+#include "app/cli/console_watcher.h"
 #include "app/cli/run_support.h"
 #include "app/trials/campaign.h"
 #include "app/trials/engine_registry.h"
@@ -28,6 +33,48 @@ namespace po = boost::program_options;
 namespace {
 
 constexpr int kDefaultCampaignTrials = 101;  // as the thesis's Table 6.3
+
+// SIGINT / SIGTERM during a campaign: the first asks the campaign to stop (no new trial starts,
+// the ones in flight finish and are committed); a second exits at once, with 128 + the signal
+// (the trials in flight are then lost; committed ones never are, and --resume reruns the rest).
+std::atomic<bool> stop_requested{false};
+std::atomic<int> stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<bool>::is_always_lock_free);
+
+extern "C" void OnStopSignal(int signal_number) {
+  int expected = 0;
+  if (!stop_signal.compare_exchange_strong(expected, signal_number))
+    _exit(kExitSignalBase + signal_number);
+  stop_requested.store(true);
+  static const char kMessage[] =
+      "\nsortie run: stopping: no new trials; finishing the ones in flight (signal again to exit "
+      "at once)\n";
+  [[maybe_unused]] const ssize_t written = write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+}
+
+// Installs OnStopSignal for SIGINT and SIGTERM while it lives; restores the previous handlers.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    stop_requested.store(false);
+    stop_signal.store(0);
+    struct sigaction action {};
+    action.sa_handler = OnStopSignal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_int_);
+    sigaction(SIGTERM, &action, &previous_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &previous_int_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction previous_int_ {};
+  struct sigaction previous_term_ {};
+};
 
 void PrintSummary(std::ostream& out, const TrialResult& result, std::uint64_t seed,
                   double wall_seconds) {
@@ -84,8 +131,9 @@ int RunCommand(const CommandContext& context) {
       "faults", po::value<std::string>(),
       "fault scenario file (default: none for one trial; the thesis mix for the default "
       "campaign)")("no-faults", "run the default campaign without fault injection")(
-      "seed", po::value<std::uint64_t>()->default_value(1), "seed of the first trial")(
-      "trials", po::value<int>(), "run a campaign of N seeded trials")(
+      "seed", po::value<std::string>()->default_value("1"),
+      "seed of the first trial (0 to 2^64-1)")("trials", po::value<int>(),
+                                               "run a campaign of N seeded trials")(
       "jobs,j", po::value<int>()->default_value(0),
       "worker threads for a campaign (0: one per core); results never depend on it")(
       "db", po::value<std::string>()->default_value("sortie.db"), "trial database file")(
@@ -94,7 +142,15 @@ int RunCommand(const CommandContext& context) {
       "max-time", po::value<double>()->default_value(900.0), "simulated seconds per trial")(
       "controller", po::value<std::string>(),
       "trajectory tracker: acceleration (6.1)-(6.6) or mpc (DDP, §6.3.2); default acceleration, "
-      "or the resumed campaign's")("trace", "print the trial's trace (single trial)");
+      "or the resumed campaign's")("trace", "print the trial's trace (single trial)")(
+      "hardware", po::value<std::string>(),
+      "fly on the hardware of this configuration (docs/hardware.md); pre-flight checks only so "
+      "far")("monitor", po::value<std::string>(),
+             "serve the live console on [ADDR:]PORT (loopback unless ADDR is given; single trial; "
+             "docs/console.md)")(
+      "realtime", po::value<double>()->implicit_value(1.0),
+      "pace the simulated trial against the wall clock, FACTOR times real time (default 1); "
+      "results are unchanged");
   AddEngineOptions(options);
   po::positional_options_description positional;
   positional.add("mission", 1);
@@ -104,7 +160,7 @@ int RunCommand(const CommandContext& context) {
   if (parsed->help) return kExitOk;
   const po::variables_map& values = parsed->values;
 
-  const auto engine = EngineFromOptions(values, context.err, "run");
+  auto engine = EngineFromOptions(values, context.err, "run");
   if (!engine) return kExitUsage;
   const bool default_campaign = values.count("mission") == 0;
   const bool resume = values.count("resume") > 0;
@@ -135,19 +191,87 @@ int RunCommand(const CommandContext& context) {
     trials = kDefaultCampaignTrials;
   }
 
+  // --resume finishes a campaign with what it was created with: its mission, world, fault
+  // scenario and engine come from its record, not from this command line's defaults; an option
+  // given here that differs from the record is refused, naming it (issue 17).
+  const std::string db_path = values["db"].as<std::string>();
+  std::optional<CampaignRecord> resumed;
+  if (resume) {
+    try {
+      TrialDatabase::Options read_only;
+      read_only.mode = TrialDatabase::Mode::kReadOnly;
+      const TrialDatabase reader(db_path, read_only);
+      const std::int64_t asked = values["resume"].as<std::int64_t>();
+      const std::int64_t id = asked > 0 ? asked : reader.LatestCampaign().value_or(0);
+      if (id == 0) {
+        context.err << "sortie run: " << db_path << ": no campaign to resume\n";
+        return kExitUsage;
+      }
+      resumed = reader.ReadCampaign(id);
+    } catch (const TrialDatabaseError& error) {
+      context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+      return kExitUsage;
+    }
+    const auto refuse = [&](const std::string& what, const std::string& recorded,
+                            const std::string& given) {
+      context.err << "sortie run: campaign " << resumed->id << " was run with " << what << " '"
+                  << recorded << "', not '" << given << "'; refusing to mix results\n";
+    };
+    if (values.count("world") && values["world"].as<std::string>() != resumed->world) {
+      refuse("world", resumed->world, values["world"].as<std::string>());
+      return kExitUsage;
+    }
+    if (values.count("faults") &&
+        values["faults"].as<std::string>() != resumed->fault_scenario_path) {
+      refuse("fault scenario", resumed->fault_scenario_path, values["faults"].as<std::string>());
+      return kExitUsage;
+    }
+    if (values.count("no-faults") && !resumed->fault_scenario_path.empty()) {
+      refuse("fault scenario", resumed->fault_scenario_path, "--no-faults");
+      return kExitUsage;
+    }
+    if (!values["engine"].defaulted() && EngineKindName(*engine) != resumed->engine) {
+      refuse("engine", resumed->engine, EngineKindName(*engine));
+      return kExitUsage;
+    }
+    const auto recorded_engine = ParseEngineKind(resumed->engine);
+    if (!recorded_engine) {
+      context.err << "sortie run: campaign " << resumed->id << " was run with engine '"
+                  << resumed->engine << "', which this sortie does not have\n";
+      return kExitUsage;
+    }
+    engine = recorded_engine;
+  }
+
   // Load everything before anything runs: bad input exits 2 with its location.
   std::string faults_path;
-  if (values.count("faults")) {
+  if (resumed) {
+    faults_path = resumed->fault_scenario_path;
+  } else if (values.count("faults")) {
     faults_path = values["faults"].as<std::string>();
   } else if (default_campaign && values.count("no-faults") == 0) {
     faults_path = ShippedPath("missions/faults/thesis_mix.toml");
   }
-  const std::string mission_path = default_campaign ? ShippedPath("missions/pick_place.mission")
-                                                    : values["mission"].as<std::string>();
+  const std::string mission_path = values.count("mission") ? values["mission"].as<std::string>()
+                                   : resumed               ? resumed->mission_path
+                                             : ShippedPath("missions/pick_place.mission");
   LoadedRun loaded;
-  if (!LoadRun(mission_path, values.count("world") ? values["world"].as<std::string>() : "",
+  if (!LoadRun(mission_path,
+               resumed                 ? resumed->world
+               : values.count("world") ? values["world"].as<std::string>()
+                                       : "",
                faults_path, context.err, &loaded)) {
     return loaded.exit_code;
+  }
+  if (resumed && Sha256Hex(loaded.faults_text) != resumed->fault_scenario_hash &&
+      !(resumed->fault_scenario_hash.empty() && loaded.faults_text.empty())) {
+    context.err << "sortie run: campaign " << resumed->id << ": the fault scenario " << faults_path
+                << " changed since the campaign was created; refusing to mix "
+                << "results\n";
+    return kExitUsage;
+  }
+  if (values.count("hardware")) {
+    return RunOnHardware(values["hardware"].as<std::string>(), loaded, context);
   }
 
   TrialSetup setup;
@@ -158,6 +282,11 @@ int RunCommand(const CommandContext& context) {
   setup.faults = loaded.faults;
   setup.engine = *engine;
   setup.max_sim_time = values["max-time"].as<double>();
+  if (!std::isfinite(setup.max_sim_time) || setup.max_sim_time <= 0.0) {
+    context.err << "sortie run: --max-time must be a positive number of simulated seconds, got "
+                << values["max-time"].as<double>() << "\n";
+    return kExitUsage;
+  }
   setup.keep_trace = true;
   {
     std::string error;
@@ -168,6 +297,29 @@ int RunCommand(const CommandContext& context) {
       return kExitUsage;
     }
     setup.operator_script = std::move(*script);
+  }
+  std::optional<MonitorAddress> monitor_address;
+  if (values.count("monitor")) {
+    std::string error;
+    monitor_address = ParseMonitorAddress(values["monitor"].as<std::string>(), &error);
+    if (!monitor_address) {
+      context.err << "sortie run: " << error << "\n";
+      return kExitUsage;
+    }
+    if (trials >= 0 || resume) {
+      context.err << "sortie run: --monitor watches a single trial (no --trials or --resume)\n";
+      return kExitUsage;
+    }
+    // The operator at the console drives the mission: no unattended script unless --events.
+    if (values.count("events") == 0) setup.operator_script = {};
+  }
+  if (values.count("realtime")) {
+    setup.realtime_factor = values["realtime"].as<double>();
+    if (!(setup.realtime_factor > 0.0) || setup.realtime_factor > 1000.0) {
+      context.err << "sortie run: --realtime FACTOR must be in (0, 1000], got "
+                  << setup.realtime_factor << "\n";
+      return kExitUsage;
+    }
   }
   std::string engine_error;
   {
@@ -187,9 +339,17 @@ int RunCommand(const CommandContext& context) {
     }
   }
 
-  const std::uint64_t seed = values["seed"].as<std::uint64_t>();
-  const std::string db_path = values["db"].as<std::string>();
-
+  // Read as text: Program_options would take "-1" as 2^64-1.
+  const std::string seed_text = values["seed"].as<std::string>();
+  std::uint64_t seed = 0;
+  const auto [seed_end, seed_status] =
+      std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
+  if (seed_status != std::errc() || seed_end != seed_text.data() + seed_text.size() ||
+      seed_text.empty()) {
+    context.err << "sortie run: --seed must be an integer from 0 to 18446744073709551615, got '"
+                << seed_text << "'\n";
+    return kExitUsage;
+  }
   std::optional<TrialDatabase> database;
   try {
     database.emplace(db_path);
@@ -246,6 +406,12 @@ int RunCommand(const CommandContext& context) {
     return RunTrial(setup, trial_seed);
   };
 
+  std::unique_ptr<ConsoleWatcher> watcher;
+  if (monitor_address) {
+    watcher = std::make_unique<ConsoleWatcher>(*monitor_address, *setup.model, *setup.vocabulary,
+                                               context.out, context.err);
+    setup.watcher = watcher.get();
+  }
   if (trials < 0 && !resume) {
     // One trial: fly it, print its summary, log it as a campaign of one.
     const double started = WallSeconds();
@@ -273,7 +439,19 @@ int RunCommand(const CommandContext& context) {
   campaign_options.jobs = jobs;
   campaign_options.wall_clock = WallSeconds;
   if (isatty(STDOUT_FILENO)) campaign_options.progress = &context.out;
-  const CampaignReport report = RunCampaign(*database, campaign_id, trial, campaign_options);
+  campaign_options.stop_requested = &stop_requested;
+  CampaignReport report;
+  {
+    const StopOnSignals signals;
+    report = RunCampaign(*database, campaign_id, trial, campaign_options);
+  }
+  if (report.status == CampaignReport::Status::kStopped && stop_signal.load() != 0) {
+    context.err << "sortie run: stopped by signal " << stop_signal.load() << ": "
+                << report.trials_before + report.trials_run << " of " << report.trials_total
+                << " trials committed; finish with `sortie run --resume " << campaign_id << " --db "
+                << db_path << "`\n";
+    return kExitSignalBase + stop_signal.load();
+  }
   if (report.status == CampaignReport::Status::kDatabaseError ||
       report.status == CampaignReport::Status::kTrialError) {
     context.err << "sortie run: " << report.error << "\n";

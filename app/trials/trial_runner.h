@@ -6,7 +6,9 @@
 // A trial stops when the mission reaches a final state, lands in its initial state after flying,
 // rests in one of the mission's `safe state`s (other than the initial one) for safe_wait_limit
 // with no operator event left to come, crashes, or runs out of simulated time.
-// Everything is driven by simulated time; nothing sleeps.
+// Everything is driven by simulated time. Nothing sleeps unless `realtime_factor` asks the run
+// to keep pace with the wall clock, which changes when things happen on the wall clock only:
+// the result and the trace are the same (tests/app/trials/trial_pacing_test.cc).
 //
 // Rates: physics at the world's step (1 kHz), the robot system's connectors at
 // RobotSystemConfig::control_rate_hz, the state machine's internal actions at the mission's tick.
@@ -23,6 +25,7 @@
 #include "app/robot/robot_system.h"
 #include "app/trials/engine_registry.h"
 #include "app/trials/trial_result.h"
+#include "app/trials/trial_watcher.h"
 #include "dsl/event_script.h"
 #include "dsl/mission_model.h"
 #include "dsl/vocabulary.h"
@@ -51,10 +54,15 @@ struct TrialSetup {
   RobotSystemConfig robot;
   hw::sim::SimHardwareConfig hardware;
   bool keep_trace = true;  // copy the engine's trace into the result
+  // `--realtime [FACTOR]`: > 0 paces the trial so that simulated time runs FACTOR times as fast
+  // as the wall clock (1: real time); 0: as fast as the machine goes.
+  double realtime_factor = 0.0;
+  TrialWatcher* watcher = nullptr;  // not owned; e.g. the live console (--monitor)
 };
 
-// Throws std::invalid_argument for a setup that cannot run (no model, msm not compiled in,
-// a behaviour without definition, faults the world cannot produce).
+// Throws sortie::InputError (base/check.h) for a setup the user's choices cannot run (msm asked
+// for a mission not compiled in), MissingBehaviourError for a behaviour without definition, and
+// FaultScenarioError for faults the world cannot produce. No model is a programming error.
 TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed);
 
 }  // namespace sortie::app

@@ -3,7 +3,7 @@ foreach(component dsl controllers world hw app)
   file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${component}_*_bench.cc")
   if(_sources)
     if(component STREQUAL "hw")
-      set(_deps sortie_hw sortie_hw_sim)
+      set(_deps sortie_hw sortie_hw_sim sortie_hw_mavlink)
     elseif(component STREQUAL "dsl")
       set(_deps sortie_dsl sortie_app_behaviours)  # the robot's vocabulary, from its registry
     else()

@@ -138,6 +138,11 @@ struct Rule {
   std::string_view arrow;
   // <...> headers refused even when any_system allows them (Program_options is app/cli's only).
   std::vector<std::string_view> forbidden_system_prefixes = {};
+  // <...> headers allowed although any_system is false (hw/mavlink: Boost.Asio, OpenSSL).
+  std::vector<std::string_view> allowed_system_prefixes = {};
+  // Quoted prefixes refused although project_prefixes allow them (the real drivers in hw/ never
+  // see hw/sim/).
+  std::vector<std::string_view> forbidden_project_prefixes = {};
 };
 
 // Every component may include base/ (the check header: std only, header-only).
@@ -159,12 +164,48 @@ const std::vector<Rule>& Rules() {
        true,
        false,
        "hw/sim -> hw, controllers, world"},
+      // The MAVLink driver sees the interfaces of hw/, never hw/sim/ or world/.
+      {"hw/mavlink",
+       {"base/", "controllers/", "hw/mavlink/", "hw/autopilot.h", "hw/pose_source.h",
+        "hw/driver_status.h"},
+       true,
+       false,
+       false,
+       "hw/mavlink -> hw's interfaces, controllers, Boost.Asio, OpenSSL",
+       {},
+       {"boost/asio", "openssl/"}},
+      // Issue 19: the real arm, gripper and camera drivers (never world/ or hw/sim/).
+      {"hw/dynamixel",
+       {"base/", "hw/", "controllers/"},
+       true,
+       false,
+       false,
+       "hw/dynamixel -> hw, Boost.Asio, POSIX serial/pty, toml++ (not hw/sim)",
+       {},
+       {"boost/asio", "toml++/", "fcntl.h", "poll.h", "termios.h", "unistd.h"},
+       {"hw/sim/"}},
+      {"hw/camera",
+       {"base/", "hw/", "controllers/"},
+       true,
+       false,
+       false,
+       "hw/camera -> hw, OpenCV, toml++ (not hw/sim)",
+       {},
+       {"opencv2/", "toml++/"},
+       {"hw/sim/"}},
       // Inside app/ (DESIGN.md): cli -> all rooms; trials -> robot, behaviours; behaviours ->
       // robot; robot -> nothing in app; stats -> the database's read side. Nothing includes
       // app/cli, and only app/cli sees Boost.Program_options.
+      // app/hardware: the hardware session and `sortie vehicle`'s server (issue 18).
+      {"app/hardware",
+       {"base/", "controllers/", "world/", "hw/", "app/hardware/"},
+       true,
+       true,
+       false,
+       "app/hardware -> hw/mavlink, hw/sim, world, controllers (nothing else in app)"},
       {"app/cli",
        {"base/", "dsl/", "controllers/", "world/", "hw/", "app/cli/", "app/behaviours/",
-        "app/robot/", "app/trials/", "app/stats/"},
+        "app/robot/", "app/trials/", "app/stats/", "app/hardware/", "app/console/"},
        true,
        true,
        true,
@@ -196,6 +237,15 @@ const std::vector<Rule>& Rules() {
        false,
        false,
        "app/stats -> the trial database's read side"},
+      // The operator's live console (issue 20): sees the engine's types only; the trial runner
+      // fills its LiveFeed, app/cli wires it.
+      {"app/console",
+       {"base/", "dsl/", "app/console/"},
+       false,
+       false,
+       true,
+       "app/console -> dsl (Boost.Beast, nlohmann JSON)",
+       {"boost/program_options"}},
       // A file directly in app/ belongs to no room: only the CMake file lives there.
       {"app",
        {},
@@ -229,6 +279,9 @@ bool IncludeAllowed(const std::string& component, const std::string& header, boo
   *rule = std::string(it->arrow);
   if (quoted) {
     if (header.find('/') == std::string::npos) return false;  // always written from the root
+    for (std::string_view forbidden : it->forbidden_project_prefixes) {
+      if (StartsWith(header, forbidden)) return false;
+    }
     return std::any_of(
         it->project_prefixes.begin(), it->project_prefixes.end(), [&](std::string_view allowed) {
           return allowed.back() == '/' ? StartsWith(header, allowed) : header == allowed;
@@ -237,6 +290,9 @@ bool IncludeAllowed(const std::string& component, const std::string& header, boo
   if (StandardHeaders().count(header) > 0) return true;
   if (it->eigen && IsEigen(header)) return true;
   if (it->world_libraries && IsWorldLibrary(header)) return true;
+  for (std::string_view allowed : it->allowed_system_prefixes) {
+    if (StartsWith(header, allowed)) return true;
+  }
   for (std::string_view forbidden : it->forbidden_system_prefixes) {
     if (StartsWith(header, forbidden)) return false;
   }

@@ -30,6 +30,8 @@ std::string_view ToString(CriticalReason reason) {
       return "diverging";
     case CriticalReason::kSaturatedTooLong:
       return "saturated too long";
+    case CriticalReason::kNoStateEstimate:
+      return "no state estimate";
   }
   return "unknown";
 }

@@ -62,9 +62,10 @@ enum class ControllerStatus {
 // Why a controller is critical (kNone otherwise).
 enum class CriticalReason {
   kNone,
-  kNonFiniteInput,   // NaN or Inf in the state, the reference or a parameter
-  kDiverging,        // tracking error above the divergence bound for too long
-  kSaturatedTooLong  // a command limit held continuously for too long
+  kNonFiniteInput,    // NaN or Inf in the state, the reference or a parameter
+  kDiverging,         // tracking error above the divergence bound for too long
+  kSaturatedTooLong,  // a command limit held continuously for too long
+  kNoStateEstimate    // the state estimate went stale (its sensor stopped): nothing to fly on
 };
 
 std::string_view ToString(ControllerStatus status);

@@ -253,11 +253,19 @@ void RobotSystem::RunUavController(double now, double dt) {
   ++(mpc ? tracker_usage_.mpc_periods : tracker_usage_.acceleration_periods);
   const TrackerOutput output = mpc ? RunMpcController(now, t) : RunAccelerationController();
   last_saturated_ = output.saturated;
-  // A pose estimate dead-reckoned past mocap_timeout is no input to fly on: report critical so
-  // that the mission aborts to the autopilot's hover before the drift flies the robot into
-  // something. A diverged MPC solve is critical too; its command is already the safe one.
-  monitor_.Update(dt, vehicle_, reference_point_, finished, output.saturated,
-                  output.input_valid && vehicle_valid_);
+  // A pose estimate dead-reckoned past mocap_timeout is no input to fly on: report critical (no
+  // state estimate, which is not a non-finite input) so that the mission aborts to the
+  // autopilot's hover before the drift flies the robot into something. A diverged MPC solve is
+  // critical too; its command is already the safe one.
+  if (!vehicle_valid_) monitor_.ReportCritical(controllers::CriticalReason::kNoStateEstimate);
+  // The integral term pinned at its bound is a command limit too: the disturbance it cancels (a
+  // biased level, a weak rotor) is beyond its authority, and the error left standing never
+  // converges; held for the monitor's max_saturation_time it is critical.
+  const bool integral_at_limit =
+      config_.max_integral_acceleration > 0.0 &&
+      (integral_acceleration_.cwiseAbs().array() >= config_.max_integral_acceleration).any();
+  monitor_.Update(dt, vehicle_, reference_point_, finished, output.saturated || integral_at_limit,
+                  output.input_valid);
   if (output.critical != controllers::CriticalReason::kNone)
     monitor_.ReportCritical(output.critical);
   if (autopilot_.CommandRpyt(output.command) == hw::CommandResult::kAccepted) {

@@ -185,6 +185,10 @@ void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campai
   }
   failure_rows.push_back(std::move(total_row));
   PrintTable(out, failure_header, failure_rows);
+  for (const CampaignStatistics& s : campaigns) {
+    out << "\n" << CampaignLabel(s.campaign) << ": ";
+    WriteConfusionTable(out, s.injected_vs_diagnosed);
+  }
 }
 
 // ---- JSON --------------------------------------------------------------------------------------
@@ -234,7 +238,7 @@ void WriteJson(std::ostream& out, const std::vector<CampaignStatistics>& campaig
           << ", \"description\": " << JsonString(FailureModeDescription(m.failure_mode))
           << ", \"failures\": " << m.failures << "}";
     }
-    out << "]}";
+    out << "],\n   \"injected_vs_diagnosed\": " << ConfusionJson(s.injected_vs_diagnosed) << "}";
   }
   out << "\n]}\n";
 }
@@ -314,6 +318,24 @@ void WriteCsv(std::ostream& out, const std::vector<CampaignStatistics>& campaign
       return std::string("0");
     });
   }
+  // Injected vs diagnosed: "injected:<fault or none>:diagnosed:<mode or success>" trials.
+  std::set<std::pair<std::string, std::string>> cells;
+  for (const CampaignStatistics& s : campaigns) {
+    for (const ConfusionRow& r : s.injected_vs_diagnosed.rows) {
+      for (const auto& [mode, count] : r.diagnosed) cells.insert({r.fault, mode});
+    }
+  }
+  for (const auto& [fault, mode] : cells) {
+    row("injected:" + (fault.empty() ? std::string("none") : fault) + ":diagnosed:" + mode, "",
+        [&](const CampaignStatistics& s) {
+          for (const ConfusionRow& r : s.injected_vs_diagnosed.rows) {
+            if (r.fault != fault) continue;
+            const auto it = r.diagnosed.find(mode);
+            return std::to_string(it == r.diagnosed.end() ? 0 : it->second);
+          }
+          return std::string("0");
+        });
+  }
 }
 
 }  // namespace
@@ -384,6 +406,7 @@ CampaignStatistics ComputeStatistics(const TrialDatabase& database, std::int64_t
     s.rms_position = Mean(rms);
   }
   s.failure_modes = database.FailureModes(campaign_id);
+  s.injected_vs_diagnosed = BuildConfusionMatrix(database.InjectedVsDiagnosedFaults(campaign_id));
   return s;
 }
 

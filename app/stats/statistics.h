@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "app/stats/confusion_matrix.h"
 #include "app/trials/trial_database.h"
 
 namespace sortie::app {
@@ -57,6 +58,7 @@ struct CampaignStatistics {
   std::vector<AxisError> errors;                // x, y, z, yaw, vx, vy, vz; empty if untracked
   std::optional<double> rms_position;           // m, mean over trials
   std::vector<FailureModeCount> failure_modes;  // Table 6.4, most frequent first
+  ConfusionMatrix injected_vs_diagnosed;        // issue 16 (confusion_matrix.h)
 };
 
 struct StatisticsOptions {

@@ -21,6 +21,14 @@ struct Evidence {
 
 std::string At(double t) { return " at " + std::to_string(t) + " s"; }
 
+std::string Held(bool holding) {
+  return holding ? "with a package reported held" : "with no package reported held";
+}
+
+// The controller status monitor's reason for a stale pose (controllers::ToString of
+// CriticalReason::kNoStateEstimate, as the controller_critical behaviour notes it).
+constexpr std::string_view kNoStateEstimate = "no state estimate";
+
 }  // namespace
 
 std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
@@ -33,13 +41,17 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
     for (const dsl::TraceRecord& record : *inputs.trace) {
       if (record.kind == dsl::TraceRecord::Kind::kNote) {
         const std::string& note = record.event;
-        if (note == "controller_critical") {
+        if (note == "controller_critical" && record.detail == kNoStateEstimate) {
+          // The controller lost its pose, and the pose comes from motion capture only.
+          first.Offer(record.time, fm::kMotionCaptureLost,
+                      "controller_critical" + At(record.time) + ": " + record.detail + ", " +
+                          Held(holding) + " (the pose comes from motion capture)");
+        } else if (note == "controller_critical") {
           first.Offer(record.time, fm::kControllerFailed,
                       "controller_critical" + At(record.time) + ": " + record.detail);
-        } else if (note == "mocap_lost" && holding) {
-          first.Offer(
-              record.time, fm::kMotionCaptureLost,
-              "mocap_lost while holding a package" + At(record.time) + ": " + record.detail);
+        } else if (note == "mocap_lost") {
+          first.Offer(record.time, fm::kMotionCaptureLost,
+                      "mocap_lost" + At(record.time) + ", " + Held(holding) + ": " + record.detail);
         } else if (note == "object_dropped") {
           first.Offer(record.time, fm::kGripperFailedToHold,
                       "object_dropped" + At(record.time) + ": " + record.detail);
@@ -68,7 +80,7 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
       first.Offer(health.time, fm::kCameraStopped, "camera not responding" + At(health.time));
     }
   }
-  // Motion capture unresponsive while holding: the trace tells whether a package was held then.
+  // Motion capture unresponsive: the trace tells whether a package was held then.
   for (const HealthObservation& health : inputs.health) {
     if (health.driver != "motion_capture" || inputs.trace == nullptr) continue;
     bool held = false;
@@ -78,10 +90,8 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
       if (record.event == "gripper_engaged") held = true;
       if (record.event == "gripper_release" || record.event == "object_dropped") held = false;
     }
-    if (held) {
-      first.Offer(health.time, fm::kMotionCaptureLost,
-                  "motion capture not responding while holding a package" + At(health.time));
-    }
+    first.Offer(health.time, fm::kMotionCaptureLost,
+                "motion capture not responding" + At(health.time) + ", " + Held(held));
   }
   if (!first.mode.empty()) return Diagnosis{first.mode, first.what};
 
@@ -91,7 +101,8 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
       if (pick.object_marker == rest.marker && pick.place_time) {
         return Diagnosis{std::string(fm::kObjectMisplaced),
                          "package " + std::to_string(rest.marker) +
-                             " was released but rests outside its slot " + pick.destination_slot};
+                             " was released but rests outside its slot " + pick.destination_slot +
+                             (rest.where.empty() ? "" : ", " + rest.where)};
       }
     }
   }
@@ -104,7 +115,8 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
     if (!picked) {
       return Diagnosis{std::string(fm::kObjectOutOfWorkspace),
                        "package " + std::to_string(rest.marker) +
-                           " was never picked and rests outside the pick area"};
+                           " was never picked and rests outside the pick area" +
+                           (rest.where.empty() ? "" : ", " + rest.where)};
     }
   }
   return std::nullopt;

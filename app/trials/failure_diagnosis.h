@@ -5,10 +5,12 @@
 // (tests/app/trials/failure_diagnosis_test.cc) fails if they do.
 //
 // Rules, earliest observed evidence first (times on the mission clock):
-//   controller_critical note                      → controller_failed
+//   controller_critical note "no state estimate" (the pose, which only motion capture gives,
+//   went stale), mocap_lost note, or motion capture not responding
+//                                                 → motion_capture_lost (the evidence says
+//                                                   whether a package was held then)
+//   any other controller_critical note            → controller_failed
 //   camera driver not responding                  → camera_stopped
-//   mocap_lost note, or motion capture not responding, while a package is held
-//                                                 → motion_capture_lost
 //   object_dropped note                           → gripper_failed_to_hold
 //   a grasp whose attempts ran out with no gripper_engaged note (the switch never reported
 //   the plate)                                    → gripper_switch_failed
@@ -32,6 +34,7 @@ struct PackageRest {
   int marker = -1;
   bool in_destination = false;  // resting in its destination slot
   bool in_pick_area = false;    // still where packages are picked from
+  std::string where;            // for the evidence: "in slot high_left", "at (x, y, z) m"
 };
 
 // A driver the robot saw stop responding (its DriverStatus), and when first.

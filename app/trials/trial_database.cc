@@ -165,6 +165,25 @@ SELECT campaign_id, from_state, event, reason, count(*) AS count
 FROM transitions
 WHERE kind = 'rejected'
 GROUP BY campaign_id, from_state, event, reason;
+
+-- Issue 16: the faults the simulator injected into each trial, beside the failure mode the
+-- trial was diagnosed with (trials.failure_mode, from what was observed; the diagnosis never
+-- reads this table), so that `sortie stats` can set injected against diagnosed. took_effect:
+-- the plant or a sensor behaved differently because of the fault (a fault without effect is
+-- never blamed).
+CREATE TABLE injected_faults (
+  campaign_id INTEGER NOT NULL,
+  trial_index INTEGER NOT NULL,
+  fault_index INTEGER NOT NULL CHECK (fault_index >= 0),
+  fault       TEXT NOT NULL,
+  start_time  REAL NOT NULL,
+  detail      TEXT NOT NULL,
+  took_effect INTEGER NOT NULL CHECK (took_effect IN (0, 1)),
+  effect_time REAL CHECK ((effect_time IS NULL) = (took_effect = 0)),
+  effect      TEXT,
+  PRIMARY KEY (campaign_id, trial_index, fault_index),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
+) WITHOUT ROWID;
 )sql";
 
 // ---------------------------------------------------------------------------------------------
@@ -328,6 +347,7 @@ struct TrialDatabase::Impl {
   // Write statements, prepared once (kReadWrite only).
   std::unique_ptr<Statement> begin, commit;
   std::unique_ptr<Statement> insert_trial, insert_transition, insert_pick, insert_tracking;
+  std::unique_ptr<Statement> insert_injected_fault;  // issue 16; prepared on first use
 
   ~Impl() {
     begin.reset();
@@ -336,6 +356,7 @@ struct TrialDatabase::Impl {
     insert_transition.reset();
     insert_pick.reset();
     insert_tracking.reset();
+    insert_injected_fault.reset();
     if (db != nullptr) sqlite3_close_v2(db);
   }
 
@@ -499,6 +520,30 @@ struct TrialDatabase::Impl {
         "INSERT INTO tracking (campaign_id, trial_index, mae_x, mae_y, mae_z, mae_yaw, mae_vx, "
         "mae_vy, mae_vz, rms_position, samples) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
         "?11)");
+  }
+
+  // Issue 16: whether the database has the injected_faults table (a file created before it has
+  // not), and its insert, prepared on first use so that such a file still opens.
+  bool HasInjectedFaults() const {
+    Statement table(db, path_text,
+                    "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = "
+                    "'injected_faults'");
+    return table.Step() && table.Int(0) > 0;
+  }
+  Statement& InsertInjectedFault() {
+    if (!insert_injected_fault) {
+      if (!HasInjectedFaults()) {
+        throw TrialDatabaseError(Kind::kSqlite,
+                                 path_text +
+                                     ": has no injected_faults table (created by an older "
+                                     "sortie): log fault campaigns in a new database");
+      }
+      insert_injected_fault = std::make_unique<Statement>(
+          db, path_text,
+          "INSERT INTO injected_faults (campaign_id, trial_index, fault_index, fault, start_time, "
+          "detail, took_effect, effect_time, effect) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+    }
+    return *insert_injected_fault;
   }
 
   // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.
@@ -714,12 +759,31 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
           .Bind(11, m.samples);
       impl.insert_tracking->Run();
     }
+
+    for (std::size_t i = 0; i < result.faults_injected.size(); ++i) {  // issue 16
+      const InjectedFault& f = result.faults_injected[i];
+      Statement& fault = impl.InsertInjectedFault();
+      fault.Bind(1, campaign_id)
+          .Bind(2, static_cast<std::int64_t>(trial_index))
+          .Bind(3, static_cast<std::int64_t>(i))
+          .Bind(4, std::string_view(f.fault))
+          .Bind(5, f.start_time)
+          .Bind(6, std::string_view(f.detail))
+          .Bind(7, std::int64_t{f.took_effect ? 1 : 0});
+      if (f.took_effect) {
+        fault.Bind(8, f.effect_time).Bind(9, std::string_view(f.effect));
+      } else {
+        fault.BindNull(8).BindNull(9);
+      }
+      fault.Run();
+    }
     impl.commit->Run();
   } catch (...) {
     // Nothing of a failed trial stays. Bindings may point into `result`: clear them.
-    for (Statement* s : {impl.insert_trial.get(), impl.insert_transition.get(),
-                         impl.insert_pick.get(), impl.insert_tracking.get()}) {
-      s->Reset();
+    for (Statement* s :
+         {impl.insert_trial.get(), impl.insert_transition.get(), impl.insert_pick.get(),
+          impl.insert_tracking.get(), impl.insert_injected_fault.get()}) {
+      if (s != nullptr) s->Reset();
     }
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
@@ -811,6 +875,19 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
                                    tracking.Real(3), tracking.Real(4), tracking.Real(5),
                                    tracking.Real(6), tracking.Real(7), tracking.Int(8)};
     }
+
+    if (impl.HasInjectedFaults()) {  // issue 16
+      Statement faults(impl.db, impl.path_text,
+                       "SELECT fault, start_time, detail, took_effect, effect_time, effect FROM "
+                       "injected_faults WHERE campaign_id = ?1 AND trial_index = ?2 ORDER BY "
+                       "fault_index");
+      faults.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+      while (faults.Step()) {
+        r.faults_injected.push_back(
+            InjectedFault{faults.Text(0), faults.Real(1), faults.Text(2), faults.Int(3) != 0,
+                          faults.OptionalReal(4).value_or(0.0), faults.Text(5)});
+      }
+    }
     impl.Exec("COMMIT", "reading a trial");
     return stored;
   } catch (...) {
@@ -839,6 +916,28 @@ std::vector<FailureModeCount> TrialDatabase::FailureModes(std::int64_t campaign_
   std::vector<FailureModeCount> modes;
   while (select.Step()) modes.push_back({select.Text(0), static_cast<int>(select.Int(1))});
   return modes;
+}
+
+std::vector<InjectedVsDiagnosed> TrialDatabase::InjectedVsDiagnosedFaults(
+    std::int64_t campaign_id) const {
+  impl_->RequireCampaign(campaign_id);
+  std::vector<InjectedVsDiagnosed> rows;
+  const bool has_faults = impl_->HasInjectedFaults();
+  Statement select(impl_->db, impl_->path_text,
+                   has_faults
+                       ? "SELECT t.trial_index, coalesce(t.failure_mode, ''), "
+                         "coalesce(f.fault, ''), coalesce(f.took_effect, 0) FROM trials t LEFT "
+                         "JOIN injected_faults f ON f.campaign_id = t.campaign_id AND "
+                         "f.trial_index = t.trial_index WHERE t.campaign_id = ? ORDER BY "
+                         "t.trial_index, f.fault_index"
+                       : "SELECT trial_index, coalesce(failure_mode, ''), '', 0 FROM trials "
+                         "WHERE campaign_id = ? ORDER BY trial_index");
+  select.Bind(1, campaign_id);
+  while (select.Step()) {
+    rows.push_back(
+        {static_cast<int>(select.Int(0)), select.Text(1), select.Text(2), select.Int(3) != 0});
+  }
+  return rows;
 }
 
 std::vector<PickRecord> TrialDatabase::Picks(std::int64_t campaign_id) const {

@@ -111,6 +111,16 @@ struct FailureModeCount {
 };
 
 // A trial read back: what was written, plus its identity.
+// Issue 16: one trial beside one fault injected into it (a row per fault; a trial without any
+// has one row with fault ""), for the injected-vs-diagnosed confusion matrix.
+struct InjectedVsDiagnosed {
+  int trial_index = 0;
+  std::string diagnosed;  // trials.failure_mode; "" for a success
+  std::string fault;      // injected_faults.fault; "" when none was injected
+  bool took_effect = false;
+  friend bool operator==(const InjectedVsDiagnosed&, const InjectedVsDiagnosed&) = default;
+};
+
 struct StoredTrial {
   std::int64_t campaign_id = 0;
   int trial_index = 0;
@@ -161,6 +171,8 @@ class TrialDatabase {
   CampaignCounts Counts(std::int64_t campaign_id) const;
   std::vector<FailureModeCount> FailureModes(std::int64_t campaign_id) const;  // most first
   std::vector<PickRecord> Picks(std::int64_t campaign_id) const;  // by trial, then pick order
+  // By trial index, then fault order; a database created before the table: no faults (issue 16).
+  std::vector<InjectedVsDiagnosed> InjectedVsDiagnosedFaults(std::int64_t campaign_id) const;
   std::vector<TrackingMetrics> Tracking(std::int64_t campaign_id) const;  // by trial index
 
   // `PRAGMA integrity_check`: "ok" or sqlite's list of problems.

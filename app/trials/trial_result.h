@@ -102,6 +102,19 @@ inline std::string_view TrialEndName(TrialEnd end) {
   return "";
 }
 
+// A fault the simulator injected into a trial (issue 16), kept beside the diagnosis so that
+// statistics can set one against the other; the diagnosis never reads it
+// (app/trials/failure_diagnosis.h). Stored in the trial database's injected_faults table.
+struct InjectedFault {
+  std::string fault;         // hw/sim fault name, e.g. "camera_stops"
+  double start_time = 0.0;   // s, mission clock
+  std::string detail;        // what the injector did
+  bool took_effect = false;  // the plant or a sensor behaved differently because of it
+  double effect_time = 0.0;  // s, when it first did (took_effect only)
+  std::string effect;        // how (took_effect only)
+  friend bool operator==(const InjectedFault&, const InjectedFault&) = default;
+};
+
 struct TrialResult {
   TrialOutcome outcome = TrialOutcome::kFailure;
   std::string failure_mode;    // "" iff outcome == kSuccess; else a failure_mode:: id (or other)
@@ -114,10 +127,11 @@ struct TrialResult {
   double wall_time = 0.0;                   // s of wall time; Campaign measures and sets it
   std::vector<dsl::TraceRecord> trace;      // every engine record, in sequence order
   // Not stored in the trial database (trace and picks say the same to a reader):
-  std::string final_state;                   // the engine's state when the trial ended
-  TrialEnd end = TrialEnd::kTimeout;         // why the runner stopped it
-  std::vector<std::string> faults_injected;  // "<fault name>: <detail>" per fault that started
-  TrackerUsage trackers;                     // which trajectory trackers flew, how often
+  std::string final_state;            // the engine's state when the trial ended
+  TrialEnd end = TrialEnd::kTimeout;  // why the runner stopped it
+  TrackerUsage trackers;              // which trajectory trackers flew, how often
+  // Stored (injected_faults table): each fault that started, in the order it did.
+  std::vector<InjectedFault> faults_injected;
 
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };

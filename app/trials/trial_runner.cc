@@ -148,11 +148,10 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   // The injected faults, kept beside the diagnosis (never read by it).
   for (const hw::sim::FaultRecord& fault : hardware.faults().Log()) {
     if (fault.started) {
-      result.faults_injected.push_back(
-          std::string(hw::sim::FaultName(fault.kind)) + ": " + fault.detail +
-          (fault.took_effect ? " (took effect at " + std::to_string(fault.effect_time_s) +
-                                   " s: " + fault.effect + ")"
-                             : " (no effect)"));
+      result.faults_injected.push_back({std::string(hw::sim::FaultName(fault.kind)), fault.time_s,
+                                        fault.detail, fault.took_effect,
+                                        fault.took_effect ? fault.effect_time_s : 0.0,
+                                        fault.took_effect ? fault.effect : std::string()});
     }
   }
   // The observers: package bookkeeping from the trace and the world, then the verdict.
@@ -176,9 +175,13 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
     for (int i = 0; i < simulation.package_count(); ++i) {
       const world::Package& package = setup.world.packages[static_cast<std::size_t>(i)];
       const std::optional<int> slot = simulation.PackageSlot(i);
+      const Eigen::Vector3d at = simulation.PackageState(i).pose.translation();
+      const world::Slot* resting = slot ? setup.world.FindSlot(*slot) : nullptr;
       inputs.packages.push_back(
-          {package.marker_id, slot && *slot == package.destination_slot,
-           setup.world.InPickArea(simulation.PackageState(i).pose.translation())});
+          {package.marker_id, slot && *slot == package.destination_slot, setup.world.InPickArea(at),
+           (resting != nullptr ? "in slot " + resting->name + ", " : std::string()) + "at (" +
+               std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " +
+               std::to_string(at.z()) + ") m"});
     }
     LegacyPackageVerdict(model, ending, packages, DiagnoseFailure(inputs), &result);
   }

@@ -4,8 +4,6 @@ namespace sortie::app {
 
 namespace {
 
-using hw::sim::FaultKind;
-
 std::string CrashDetail(const world::CrashInfo& crash, const std::string& state) {
   return "crash at " + std::to_string(crash.time) + " s: robot body " +
          std::to_string(static_cast<int>(crash.robot_body)) + " hit body kind " +
@@ -62,34 +60,6 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
   result->failure_mode = std::string(failure_mode::kMissionIncomplete);
   result->failure_detail = "ended " + std::string(TrialEndName(ending.end)) + " in state " + state +
                            " without reaching a declared outcome";
-}
-
-std::string FailureModeOfFault(FaultKind kind) {
-  switch (kind) {
-    case FaultKind::kObjectMisplacedOnShelf:
-      return std::string(failure_mode::kObjectMisplaced);
-    case FaultKind::kGripperFailsToHold:
-      return std::string(failure_mode::kGripperFailedToHold);
-    case FaultKind::kMocapLostWhileGripping:
-      return std::string(failure_mode::kMotionCaptureLost);
-    case FaultKind::kControllerFailure:
-      return std::string(failure_mode::kControllerFailed);
-    case FaultKind::kGripperSwitchFailsToDetect:
-      return std::string(failure_mode::kGripperSwitchFailed);
-    case FaultKind::kObjectOutOfWorkspace:
-      return std::string(failure_mode::kObjectOutOfWorkspace);
-    case FaultKind::kCameraStops:
-      return std::string(failure_mode::kCameraStopped);
-    case FaultKind::kWindGusts:
-      return "wind_gusts";
-    case FaultKind::kBatterySag:
-      return "battery_sag";
-    case FaultKind::kMarkerOcclusion:
-      return "marker_occlusion";
-    case FaultKind::kTrackerIdConfusion:
-      return "tracker_id_confusion";
-  }
-  return "";
 }
 
 void LegacyPackageVerdict(const dsl::MissionModel& model, const TrialEnding& ending,

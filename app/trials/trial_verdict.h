@@ -21,7 +21,6 @@
 #include "app/trials/pick_observer.h"
 #include "app/trials/trial_result.h"
 #include "dsl/mission_model.h"
-#include "hw/sim/fault_scenario.h"
 #include "world/simulation.h"
 
 namespace sortie::app {
@@ -44,10 +43,6 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
                     const ConditionHolds& holds, TrialResult* result);
 
 // --- Legacy observers (no outcome declared) -----------------------------------------------------
-
-// The Table 6.4 failure mode a fault kind is meant to produce ("" for faults outside the table):
-// for comparing injected with diagnosed faults in statistics only; no verdict reads it.
-std::string FailureModeOfFault(hw::sim::FaultKind kind);
 
 // Success iff every package is in its slot and nothing crashed; else a crash, the diagnosis, or
 // how the trial ended (timeout, manual, mission_incomplete).

@@ -57,7 +57,7 @@ constexpr std::array<std::string_view, 4> kCommonKeys = {"probability", "window"
 std::vector<std::string_view> SpecificKeys(FaultKind kind) {
   switch (kind) {
     case FaultKind::kObjectMisplacedOnShelf:
-      return {"offset_m", "impulse_n_s"};
+      return {"offset_m", "impulse_n_s", "direction"};
     case FaultKind::kGripperFailsToHold:
       return {"delay_s", "holding_force_n"};
     case FaultKind::kMocapLostWhileGripping:
@@ -67,7 +67,7 @@ std::vector<std::string_view> SpecificKeys(FaultKind kind) {
     case FaultKind::kGripperSwitchFailsToDetect:
       return {"mode"};
     case FaultKind::kObjectOutOfWorkspace:
-      return {"object", "distance_m", "impulse_n_s"};
+      return {"object", "distance_m", "impulse_n_s", "direction"};
     case FaultKind::kCameraStops:
       return {};
     case FaultKind::kWindGusts:
@@ -284,6 +284,16 @@ void ReadSpecific(const Reader& reader, const toml::node& node, const std::strin
     if (p.object.empty()) reader.Fail(node, key, "expected a world object id, found \"\"");
   } else if (name == "distance_m") {
     p.distance_m = reader.Positive(node, key, false);
+  } else if (name == "direction") {
+    const toml::array& array = reader.ArrayOf(node, key, 2);
+    Eigen::Vector2d direction;
+    for (int i = 0; i < 2; ++i) {
+      direction[i] = reader.Number(*array.get(static_cast<std::size_t>(i)), key);
+    }
+    if (!direction.allFinite() || direction.norm() < 1e-6) {
+      reader.Fail(node, key, "expected a horizontal direction [x, y] that is not zero");
+    }
+    p.direction = direction.normalized();
   } else if (name == "mean_velocity_mps") {
     const toml::array& array = reader.ArrayOf(node, key, 3);
     for (int i = 0; i < 3; ++i) {

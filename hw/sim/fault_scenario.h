@@ -45,9 +45,10 @@ namespace sortie::hw::sim {
 enum class FaultKind {
   // Table 6.4 "Object misplaced in shelf while placing". Event: gripper release in the window.
   // The magnet wheel flips too hard (§6.5.3.2: release repels the plate): the released package
-  // gets an impulse in a seeded horizontal direction, of `impulse_n_s` or, when `offset_m`
-  // (default 0.12 m) is given instead, of m √(2 μ g offset_m): the knock that would slide it
-  // offset_m on a flat surface of its friction μ. Where it comes to rest is physics.
+  // gets an impulse in a seeded horizontal direction (or `direction = [x, y]`, world frame), of
+  // `impulse_n_s` or, when `offset_m` (default 0.12 m) is given instead, of m √(2 μ g offset_m):
+  // the knock that would slide it offset_m on a flat surface of its friction μ. Where it comes to
+  // rest (in its slot against a panel, in the next slot, on the floor) is physics.
   kObjectMisplacedOnShelf,
   // "Gripper failed to hold onto object". Event: gripper attach. After `delay_s = [low, high]`
   // (uniform, default [1, 5] s) the magnet's holding force drops to `holding_force_n` (default
@@ -71,7 +72,8 @@ enum class FaultKind {
   // `mode = "stuck_open"` (default: never reports contact) or `"stuck_closed"` (always does).
   kGripperSwitchFailsToDetect,
   // "Object went out of workspace". Time-triggered: an object (`object = "<world id>"`, default:
-  // a seeded choice among objects not held) is knocked horizontally in a seeded direction with
+  // a seeded choice among objects not held) is knocked horizontally in a seeded direction (or
+  // `direction = [x, y]`, world frame; a knock into a neighbour pushes it too) with
   // `impulse_n_s`, or, with `distance_m` (default 2 m) instead, m √(2 μ g distance_m): the knock
   // that would slide it that far on a flat surface. Whether it leaves the pick area is physics.
   kObjectOutOfWorkspace,
@@ -133,6 +135,7 @@ struct FaultParameters {
   SwitchFailureMode switch_mode = SwitchFailureMode::kStuckOpen;
   std::string object;  // empty: seeded choice
   double distance_m = 2.0;
+  std::optional<Eigen::Vector2d> direction;  // of a knock, world x-y, unit; empty: seeded
   Eigen::Vector3d mean_velocity_mps{1.5, 0.0, 0.0};
   double gust_std_mps = 1.0;
   double correlation_time_s = 2.0;

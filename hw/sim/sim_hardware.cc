@@ -48,8 +48,12 @@ class Hasher {
   std::uint64_t hash_ = 0xCBF29CE484222325ULL;
 };
 
-Eigen::Vector3d HorizontalDirection(RandomStream& random) {
+// The knock's direction: the scenario's, or a seeded one (drawn either way, so that the stream
+// stays the same).
+Eigen::Vector3d HorizontalDirection(RandomStream& random,
+                                    const std::optional<Eigen::Vector2d>& given) {
   const double angle = random.Uniform(0.0, 2.0 * std::numbers::pi);
+  if (given) return Eigen::Vector3d(given->x(), given->y(), 0.0);
   return Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0);
 }
 
@@ -464,7 +468,7 @@ double KnockImpulse(const FaultParameters& p, double distance, const world::Pack
 void SimHardware::KickReleasedPackage(const FaultEdge& edge) {
   const ScheduledFault& fault = injector_.Faults()[edge.index];
   RandomStream random(fault.effect_seed, "misplace");
-  const Eigen::Vector3d direction = HorizontalDirection(random);
+  const Eigen::Vector3d direction = HorizontalDirection(random, fault.spec.parameters.direction);
   if (!last_released_package_) {
     injector_.Record(time(), edge, "no package released");
     return;
@@ -493,7 +497,7 @@ void SimHardware::KnockPackage(const FaultEdge& edge) {
   }
   // Always draw, so the direction does not depend on how many candidates there are.
   const double choice = random.Uniform();
-  const Eigen::Vector3d direction = HorizontalDirection(random);
+  const Eigen::Vector3d direction = HorizontalDirection(random, p.direction);
   if (candidates.empty()) {
     injector_.Record(time(), edge, "no package free to knock");
     return;

@@ -61,6 +61,7 @@ TEST(Types, AllFiniteDetectsNanAndInfInAnyField) {
   EXPECT_FALSE(AllFinite(command));
   EXPECT_EQ(ToString(ControllerStatus::kConverged), "converged");
   EXPECT_EQ(ToString(CriticalReason::kNonFiniteInput), "non-finite input");
+  EXPECT_EQ(ToString(CriticalReason::kNoStateEstimate), "no state estimate");
 }
 
 }  // namespace

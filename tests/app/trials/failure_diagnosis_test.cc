@@ -46,7 +46,8 @@ TEST(FailureDiagnosisTest, TheDiagnosisCodeCannotReadTheFaultRecord) {
         "app/trials/trial_verdict.h", "app/trials/trial_verdict.cc"}) {
     const std::string text = ReadSource(file);
     ASSERT_FALSE(text.empty()) << file;
-    for (const std::string forbidden : {"fault_injector", "FaultRecord", "faults()", "Log()"}) {
+    for (const std::string forbidden : {"fault_injector", "fault_scenario", "FaultRecord",
+                                        "FaultKind", "faults_injected", "faults()", "Log()"}) {
       // The header comment of failure_diagnosis.h names the injector to forbid it: skip comments.
       std::istringstream lines(text);
       std::string line;
@@ -80,16 +81,33 @@ TEST(FailureDiagnosisTest, ADroppedObjectIsAGripperThatFailedToHold) {
   EXPECT_EQ(diagnosis->failure_mode, failure_mode::kGripperFailedToHold);
 }
 
-TEST(FailureDiagnosisTest, MotionCaptureLostCountsOnlyWhileHolding) {
-  EXPECT_FALSE(Diagnose({Note(3.0, "mocap_lost", "no pose for 0.4 s")}));
+TEST(FailureDiagnosisTest, MotionCaptureLostIsNamedWithWhetherAPackageWasHeld) {
+  const auto empty_handed = Diagnose({Note(3.0, "mocap_lost", "no pose for 0.4 s")});
+  ASSERT_TRUE(empty_handed);
+  EXPECT_EQ(empty_handed->failure_mode, failure_mode::kMotionCaptureLost);
+  EXPECT_NE(empty_handed->evidence.find("no package reported held"), std::string::npos);
   const auto diagnosis =
       Diagnose({Note(10.0, "gripper_engaged", "package 11"), Note(10.4, "mocap_lost", "no pose")});
   ASSERT_TRUE(diagnosis);
   EXPECT_EQ(diagnosis->failure_mode, failure_mode::kMotionCaptureLost);
+  EXPECT_NE(diagnosis->evidence.find("a package reported held"), std::string::npos);
   const auto from_health =
       Diagnose({Note(10.0, "gripper_engaged", "package 11")}, {}, {}, {{"motion_capture", 10.2}});
   ASSERT_TRUE(from_health);
   EXPECT_EQ(from_health->failure_mode, failure_mode::kMotionCaptureLost);
+}
+
+// The controller went critical because its pose went stale, not because it failed: the pose
+// comes from motion capture, so that is what was lost.
+TEST(FailureDiagnosisTest, AControllerWithoutAStateEstimateIsMotionCaptureLost) {
+  const auto diagnosis = Diagnose({Note(10.0, "gripper_engaged", "package 11"),
+                                   Note(10.6, "controller_critical", "no state estimate")});
+  ASSERT_TRUE(diagnosis);
+  EXPECT_EQ(diagnosis->failure_mode, failure_mode::kMotionCaptureLost);
+  EXPECT_NE(diagnosis->evidence.find("10.6"), std::string::npos);
+  const auto diverging = Diagnose({Note(10.6, "controller_critical", "saturated too long")});
+  ASSERT_TRUE(diverging);
+  EXPECT_EQ(diverging->failure_mode, failure_mode::kControllerFailed);
 }
 
 TEST(FailureDiagnosisTest, TheEarliestObservedEventNamesTheFailure) {
@@ -104,15 +122,16 @@ TEST(FailureDiagnosisTest, WhereThePackagesRestDiagnosesMisplacedAndOutOfWorkspa
   placed.destination_slot = "low_left";
   placed.pick_time = 10.0;
   placed.place_time = 30.0;
-  const auto misplaced = Diagnose({}, {{11, false, false}}, {placed});
+  const auto misplaced = Diagnose({}, {{11, false, false, "in slot low_right"}}, {placed});
   ASSERT_TRUE(misplaced);
   EXPECT_EQ(misplaced->failure_mode, failure_mode::kObjectMisplaced);
-  const auto gone = Diagnose({}, {{12, false, false}}, {});
+  EXPECT_NE(misplaced->evidence.find("in slot low_right"), std::string::npos);
+  const auto gone = Diagnose({}, {{12, false, false, "at (2.3, 0.6, 0.06) m"}}, {});
   ASSERT_TRUE(gone);
   EXPECT_EQ(gone->failure_mode, failure_mode::kObjectOutOfWorkspace);
   // Still on the table, never picked: no diagnosis (the caller says how the trial ended).
-  EXPECT_FALSE(Diagnose({}, {{12, false, true}}, {}));
-  EXPECT_FALSE(Diagnose({}, {{11, true, false}}, {placed}));
+  EXPECT_FALSE(Diagnose({}, {{12, false, true, ""}}, {}));
+  EXPECT_FALSE(Diagnose({}, {{11, true, false, "in slot low_left"}}, {placed}));
 }
 
 TEST(FailureDiagnosisTest, GraspRetriesSpentWithoutContactAreASwitchFailure) {

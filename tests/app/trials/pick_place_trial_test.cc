@@ -155,14 +155,19 @@ std::unique_ptr<Loaded> LoadWithFile(const std::string& file) {
 }
 
 bool Injected(const TrialResult& result, std::string_view fault) {
-  const std::string prefix = std::string(fault) + ":";
   return std::any_of(result.faults_injected.begin(), result.faults_injected.end(),
-                     [&](const std::string& record) { return record.starts_with(prefix); });
+                     [&](const InjectedFault& record) { return record.fault == fault; });
 }
 
 std::string Faults(const TrialResult& result) {
   std::string out = "final state " + result.final_state + "; faults:";
-  for (const std::string& fault : result.faults_injected) out += " [" + fault + "]";
+  for (const InjectedFault& f : result.faults_injected) {
+    out += " [" + f.fault + ": " + f.detail +
+           (f.took_effect
+                ? " (took effect at " + std::to_string(f.effect_time) + " s: " + f.effect + ")"
+                : " (no effect)") +
+           "]";
+  }
   return out + "\n" + Summary(result);
 }
 
@@ -198,8 +203,15 @@ void ExpectSafeFailure(const TrialResult& result, std::string_view fault, std::s
 }
 
 TEST(PickPlaceTrial, ObjectMisplacedOnShelfEndsSafely) {
-  // The shipped file pushes it 35 cm: off its slot (40 x 45 cm footprint).
-  auto loaded = LoadWithFile("object_misplaced_on_shelf.toml");
+  // The shipped file's knock (35 cm of slide) goes in a seeded direction, and for seed 1 that is
+  // into the shelf's back panel: the package stops against it, 17 cm from where it was put but
+  // still inside its own slot, so it is placed (a physical outcome the file's comment allows).
+  // Here the knock goes sideways (-y): the first package released (package 4, slot high_right at
+  // y = 1.75 m) slides across the slot boundary at y = 1.5 m into high_left.
+  auto loaded = LoadWithScenario(
+      "[faults.object_misplaced_on_shelf]\n"
+      "offset_m = 0.35\n"
+      "direction = [0.0, -1.0]\n");
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   ExpectSafeFailure(result, "object_misplaced_on_shelf", failure_mode::kObjectMisplaced);
@@ -274,11 +286,26 @@ TEST(PickPlaceTrial, GripperSwitchFailingForGoodEndsSafely) {
   EXPECT_TRUE(Fired(result, "Reset")) << Faults(result);
 }
 
+// When the first Pick state of a fault-free trial of seed `seed` starts (s), or -1.
+double FirstPickStart(std::uint64_t seed) {
+  auto probe = Load();
+  if (!probe) return -1.0;
+  probe->setup.max_sim_time = 120.0;
+  const TrialResult result = RunTrial(probe->setup, seed);
+  for (const auto& record : result.trace) {
+    if (record.kind == dsl::TraceRecord::Kind::kFired && record.to == "Pick") return record.time;
+  }
+  return -1.0;
+}
+
 TEST(PickPlaceTrial, GripperSwitchFailingForOnePickIsRetriedAndSucceeds) {
-  // Stuck open through the first pick's 20 s grip timeout (the pick starts at ~10 s), then well.
-  auto loaded = LoadWithScenario(
-      "[faults.gripper_switch_fails_to_detect]\n"
-      "window = [0.0, 30.0]\n");
+  // Stuck open through the first pick's 20 s grip timeout, then well. When that pick starts
+  // depends on the plant (how long the servo to the package takes), so a fault-free trial of the
+  // same seed tells: up to the grip the stuck switch changes nothing the robot does.
+  const double pick_start = FirstPickStart(1);
+  ASSERT_GT(pick_start, 0.0);
+  auto loaded = LoadWithScenario("[faults.gripper_switch_fails_to_detect]\nwindow = [0.0, " +
+                                 std::to_string(pick_start + 22.0) + "]\n");
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   EXPECT_TRUE(Injected(result, "gripper_switch_fails_to_detect")) << Faults(result);
@@ -293,11 +320,15 @@ TEST(PickPlaceTrial, GripperSwitchFailingForOnePickIsRetriedAndSucceeds) {
 }
 
 TEST(PickPlaceTrial, ObjectMovedOutOfWorkspaceEndsSafely) {
+  // Knocked off the far edge of the table (+x), away from its neighbours: a seeded direction
+  // along the row (seed 1 draws +y) pushes package 3 and package 4 along too, which is physics
+  // but another test.
   auto loaded = LoadWithScenario(
       "[faults.object_out_of_workspace]\n"
       "window = [1.0, inf]\n"
       "object = \"package_2\"\n"
-      "distance_m = 3.5\n");
+      "distance_m = 3.5\n"
+      "direction = [1.0, 0.0]\n");
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, 1);
   ExpectSafeFailure(result, "object_out_of_workspace", failure_mode::kObjectOutOfWorkspace);

@@ -126,8 +126,8 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
             "application|sortie\nschema_version|1\n");
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
-      "campaign_summary\ncampaigns\nfailure_modes\nmeta\npick_times\npicks\nrejections\n"
-      "tracking\ntracking_summary\ntransitions\ntrials\n");
+      "campaign_summary\ncampaigns\nfailure_modes\ninjected_faults\nmeta\npick_times\npicks\n"
+      "rejections\ntracking\ntracking_summary\ntransitions\ntrials\n");  // injected_faults: issue 16
 }
 
 TEST(TrialDatabase, ReopeningKeepsEverythingAndCampaignIdsCount) {

@@ -72,6 +72,30 @@ marker_id = 3
   EXPECT_EQ(scenario.faults[1].parameters.marker_id, 3);
 }
 
+// A knock's direction may be given (world x-y, normalised); a zero one is refused with its key.
+TEST(FaultScenarioTest, AKnockDirectionIsReadNormalisedAndAZeroOneRefused) {
+  const FaultScenario scenario = ParseFaultScenario(
+      "[faults.object_out_of_workspace]\ndirection = [3.0, 4.0]\n"
+      "[faults.object_misplaced_on_shelf]\noffset_m = 0.3\n",
+      "test.toml");
+  ASSERT_EQ(scenario.faults.size(), 2u);
+  for (const FaultSpec& spec : scenario.faults) {
+    if (spec.kind == FaultKind::kObjectOutOfWorkspace) {
+      ASSERT_TRUE(spec.parameters.direction.has_value());
+      EXPECT_DOUBLE_EQ(spec.parameters.direction->x(), 0.6);
+      EXPECT_DOUBLE_EQ(spec.parameters.direction->y(), 0.8);
+    } else {
+      EXPECT_FALSE(spec.parameters.direction.has_value());  // seeded
+    }
+  }
+  const FaultScenarioError error =
+      ErrorOf("[faults.object_misplaced_on_shelf]\ndirection = [0.0, 0.0]\n");
+  EXPECT_NE(std::string(error.what()).find("faults.object_misplaced_on_shelf.direction"),
+            std::string::npos)
+      << error.what();
+  ErrorOf("[faults.camera_stops]\ndirection = [1.0, 0.0]\n");  // not a key of this fault
+}
+
 TEST(FaultScenarioTest, UnknownFaultIsAnErrorNamingFileAndKey) {
   const FaultScenarioError error = ErrorOf("[faults.gremlins]\nprobability = 0.1\n");
   EXPECT_EQ(error.file(), "test.toml");

@@ -54,7 +54,11 @@ try {
     await page.waitForSelector(`form[data-event="${event}"] button`, wait);
   }
   await page.click('form[data-event="Takeoff"] button');
-  await page.waitForSelector('#active-state[data-state="TakingOff"]', wait);
+  // TakingOff lasts about 0.75 s of mission time (under 0.2 s of wall time at --realtime 4): on a
+  // loaded machine the page may never paint it as the active state, so the transition it received
+  // is what is checked, not a momentary display.
+  await page.waitForFunction(() => window.sortieConsole.transitions.some(
+    (t) => t.event === "Takeoff" && t.to === "TakingOff"), null, wait);
   // The machine moves on its own: the altitude is reached and TakingOff completes into Hovering.
   await page.waitForSelector('#active-state[data-state="Hovering"]', wait);
   await page.click('form[data-event="Abort"] button');

@@ -76,13 +76,15 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
     }
   }
   for (const HealthObservation& health : inputs.health) {
-    if (health.driver == "camera") {
+    if (health.driver == "camera" && !health.recovered) {
       first.Offer(health.time, fm::kCameraStopped, "camera not responding" + At(health.time));
     }
   }
   // Motion capture unresponsive: the trace tells whether a package was held then.
   for (const HealthObservation& health : inputs.health) {
-    if (health.driver != "motion_capture" || inputs.trace == nullptr) continue;
+    if (health.driver != "motion_capture" || health.recovered || inputs.trace == nullptr) {
+      continue;
+    }
     bool held = false;
     for (const dsl::TraceRecord& record : *inputs.trace) {
       if (record.time > health.time) break;

@@ -6,11 +6,11 @@
 //
 // Rules, earliest observed evidence first (times on the mission clock):
 //   controller_critical note "no state estimate" (the pose, which only motion capture gives,
-//   went stale), mocap_lost note, or motion capture not responding
+//   went stale), mocap_lost note, or motion capture not responding for good
 //                                                 → motion_capture_lost (the evidence says
 //                                                   whether a package was held then)
 //   any other controller_critical note            → controller_failed
-//   camera driver not responding                  → camera_stopped
+//   camera driver not responding for good          → camera_stopped
 //   object_dropped note                           → gripper_failed_to_hold
 //   a grasp whose attempts ran out with no gripper_engaged note (the switch never reported
 //   the plate)                                    → gripper_switch_failed
@@ -37,10 +37,13 @@ struct PackageRest {
   std::string where;            // for the evidence: "in slot high_left", "at (x, y, z) m"
 };
 
-// A driver the robot saw stop responding (its DriverStatus), and when first.
+// A driver the robot saw stop responding (its DriverStatus): when, and whether it responded
+// again later. Only a driver that stopped for good is evidence; a dropout it came back from is
+// evidence only through what the mission saw of it (a mocap_lost note, a stale pose).
 struct HealthObservation {
-  std::string driver;  // "camera", "motion_capture"
-  double time = 0.0;   // s, mission clock
+  std::string driver;      // "camera", "motion_capture"
+  double time = 0.0;       // s, mission clock
+  bool recovered = false;  // responding again before the trial ended
 };
 
 struct DiagnosisInputs {

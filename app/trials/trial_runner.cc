@@ -70,15 +70,18 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
 
   int last_state = engine->state();
   bool flew = false;
-  // Drivers the robot saw stop responding, first time each (for the diagnosis).
+  // Each time the robot saw a driver stop responding, and whether it came back (for the
+  // diagnosis).
   std::vector<HealthObservation> health;
   auto observe_health = [&health](const std::string& driver, const hw::DriverStatus& status,
                                   double now) {
-    if (status.health != hw::DriverHealth::kNotResponding) return;
-    for (const HealthObservation& seen : health) {
-      if (seen.driver == driver) return;
+    HealthObservation* last = nullptr;
+    for (HealthObservation& seen : health) {
+      if (seen.driver == driver) last = &seen;
     }
-    health.push_back({driver, now});
+    const bool down = status.health == hw::DriverHealth::kNotResponding;
+    if (down && (last == nullptr || last->recovered)) health.push_back({driver, now, false});
+    if (!down && last != nullptr) last->recovered = true;
   };
   double safe_since = 0.0;
   TrialEnding ending;

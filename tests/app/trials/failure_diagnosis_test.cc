@@ -91,8 +91,8 @@ TEST(FailureDiagnosisTest, MotionCaptureLostIsNamedWithWhetherAPackageWasHeld) {
   ASSERT_TRUE(diagnosis);
   EXPECT_EQ(diagnosis->failure_mode, failure_mode::kMotionCaptureLost);
   EXPECT_NE(diagnosis->evidence.find("a package reported held"), std::string::npos);
-  const auto from_health =
-      Diagnose({Note(10.0, "gripper_engaged", "package 11")}, {}, {}, {{"motion_capture", 10.2}});
+  const auto from_health = Diagnose({Note(10.0, "gripper_engaged", "package 11")}, {}, {},
+                                    {{"motion_capture", 10.2, false}});
   ASSERT_TRUE(from_health);
   EXPECT_EQ(from_health->failure_mode, failure_mode::kMotionCaptureLost);
 }
@@ -110,8 +110,19 @@ TEST(FailureDiagnosisTest, AControllerWithoutAStateEstimateIsMotionCaptureLost) 
   EXPECT_EQ(diverging->failure_mode, failure_mode::kControllerFailed);
 }
 
+// A dropout the driver came back from names nothing by itself (the plant's motion capture drops
+// samples now and then); a driver that stopped for good does.
+TEST(FailureDiagnosisTest, ADriverThatCameBackIsNoEvidence) {
+  EXPECT_FALSE(Diagnose({}, {}, {}, {{"motion_capture", 38.7, true}, {"camera", 12.0, true}}));
+  const auto stopped = Diagnose({}, {}, {}, {{"camera", 12.0, true}, {"camera", 30.0, false}});
+  ASSERT_TRUE(stopped);
+  EXPECT_EQ(stopped->failure_mode, failure_mode::kCameraStopped);
+  EXPECT_NE(stopped->evidence.find("30.0"), std::string::npos) << stopped->evidence;
+}
+
 TEST(FailureDiagnosisTest, TheEarliestObservedEventNamesTheFailure) {
-  const auto diagnosis = Diagnose({Note(20.0, "controller_critical")}, {}, {}, {{"camera", 8.0}});
+  const auto diagnosis =
+      Diagnose({Note(20.0, "controller_critical")}, {}, {}, {{"camera", 8.0, false}});
   ASSERT_TRUE(diagnosis);
   EXPECT_EQ(diagnosis->failure_mode, failure_mode::kCameraStopped);
 }

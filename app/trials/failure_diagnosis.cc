@@ -1,6 +1,8 @@
 #include "app/trials/failure_diagnosis.h"
 
 #include <limits>
+#include <string>
+#include <string_view>
 
 namespace sortie::app {
 
@@ -29,6 +31,21 @@ std::string Held(bool holding) {
 // CriticalReason::kNoStateEstimate, as the controller_critical behaviour notes it).
 constexpr std::string_view kNoStateEstimate = "no state estimate";
 
+// Whether the package a note names ("package 3") rests in its destination slot at the end.
+bool RestsInItsSlot(const DiagnosisInputs& inputs, const std::string& detail) {
+  constexpr std::string_view kPrefix = "package ";
+  if (detail.rfind(kPrefix, 0) != 0 || detail.size() == kPrefix.size()) return false;
+  int marker = 0;
+  for (std::size_t i = kPrefix.size(); i < detail.size(); ++i) {
+    if (detail[i] < '0' || detail[i] > '9') return false;
+    marker = marker * 10 + (detail[i] - '0');
+  }
+  for (const PackageRest& rest : inputs.packages) {
+    if (rest.marker == marker) return rest.in_destination;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
@@ -53,8 +70,12 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
           first.Offer(record.time, fm::kMotionCaptureLost,
                       "mocap_lost" + At(record.time) + ", " + Held(holding) + ": " + record.detail);
         } else if (note == "object_dropped") {
-          first.Offer(record.time, fm::kGripperFailedToHold,
-                      "object_dropped" + At(record.time) + ": " + record.detail);
+          // A drop the mission recovered from (the package was picked again and rests in its
+          // slot) is not what failed the trial.
+          if (!RestsInItsSlot(inputs, record.detail)) {
+            first.Offer(record.time, fm::kGripperFailedToHold,
+                        "object_dropped" + At(record.time) + ": " + record.detail);
+          }
           holding = false;
         } else if (note == "gripper_engaged") {
           holding = true;

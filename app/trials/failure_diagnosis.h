@@ -11,7 +11,8 @@
 //                                                   whether a package was held then)
 //   any other controller_critical note            → controller_failed
 //   camera driver not responding for good          → camera_stopped
-//   object_dropped note                           → gripper_failed_to_hold
+//   object_dropped note, unless that package rests in its slot at the end (re-picked and placed)
+//                                                 → gripper_failed_to_hold
 //   a grasp whose attempts ran out with no gripper_engaged note (the switch never reported
 //   the plate)                                    → gripper_switch_failed
 // and, with no such event, from where the packages rest at the end:

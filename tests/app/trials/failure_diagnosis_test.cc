@@ -81,6 +81,20 @@ TEST(FailureDiagnosisTest, ADroppedObjectIsAGripperThatFailedToHold) {
   EXPECT_EQ(diagnosis->failure_mode, failure_mode::kGripperFailedToHold);
 }
 
+// A package dropped, picked again and placed did not fail the trial: what did is named instead.
+TEST(FailureDiagnosisTest, ADropRecoveredFromIsNotTheFailure) {
+  PickRecord placed;
+  placed.object_marker = 4;
+  placed.destination_slot = "high_right";
+  placed.pick_time = 10.0;
+  placed.place_time = 30.0;
+  const auto diagnosis = Diagnose(
+      {Note(100.0, "gripper_engaged", "package 3"), Note(104.0, "object_dropped", "package 3")},
+      {{3, true, false, "in slot high_left"}, {4, false, false, "in slot high_left"}}, {placed});
+  ASSERT_TRUE(diagnosis);
+  EXPECT_EQ(diagnosis->failure_mode, failure_mode::kObjectMisplaced);
+}
+
 TEST(FailureDiagnosisTest, MotionCaptureLostIsNamedWithWhetherAPackageWasHeld) {
   const auto empty_handed = Diagnose({Note(3.0, "mocap_lost", "no pose for 0.4 s")});
   ASSERT_TRUE(empty_handed);

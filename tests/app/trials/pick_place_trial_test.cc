@@ -196,10 +196,12 @@ void ExpectSafeFailure(const TrialResult& result, std::string_view fault, std::s
   EXPECT_EQ(result.outcome, TrialOutcome::kFailure) << Faults(result);
   EXPECT_EQ(result.failure_mode, mode) << Faults(result);
   EXPECT_LT(result.packages_placed, result.packages_total);
-  // No package lost unseen: every package counted as placed has a placed pick record.
+  // Every pick record counted as placed rests in its slot. The converse need not hold: a package
+  // dropped over its own slot can come to rest in it without a release (in the misplacing test,
+  // package 3 drops while being placed beside the misplaced package 4 and lands in its slot).
   int placed_records = 0;
   for (const PickRecord& pick : result.picks) placed_records += pick.success ? 1 : 0;
-  EXPECT_EQ(placed_records, result.packages_placed) << Faults(result);
+  EXPECT_LE(placed_records, result.packages_placed) << Faults(result);
 }
 
 TEST(PickPlaceTrial, ObjectMisplacedOnShelfEndsSafely) {

@@ -127,7 +127,8 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
       "campaign_summary\ncampaigns\nfailure_modes\ninjected_faults\nmeta\npick_times\npicks\n"
-      "rejections\ntracking\ntracking_summary\ntransitions\ntrials\n");  // injected_faults: issue 16
+      "rejections\ntracking\ntracking_summary\ntransitions\ntrials\n");  // injected_faults: issue
+                                                                         // 16
 }
 
 TEST(TrialDatabase, ReopeningKeepsEverythingAndCampaignIdsCount) {

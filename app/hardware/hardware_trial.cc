@@ -258,17 +258,16 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   packages.picks = PicksFromTrace(buffer.records(), setup.world);
   packages.total = static_cast<int>(setup.world.packages.size());
   RecordPackages(packages, &result);
-  if (MissionDeclaresOutcomes(model)) {
-    MissionVerdict(
-        model, ending,
-        [&library](const dsl::Guard& condition) {
-          return condition.nodes.empty() ||
-                 Holds(condition, library, static_cast<int>(condition.nodes.size()) - 1);
-        },
-        &result);
-  } else {
-    LegacyPackageVerdict(model, ending, packages, {}, &result);
-  }
+  // The mission's declared outcome decides. On hardware no simulated world answers `all_placed`:
+  // the behaviours answer it from what the robot itself observed (the packages it released in
+  // their slots).
+  MissionVerdict(
+      model, ending,
+      [&library](const dsl::Guard& condition) {
+        return condition.nodes.empty() ||
+               Holds(condition, library, static_cast<int>(condition.nodes.size()) - 1);
+      },
+      &result);
   if (outcome.overridden) {
     result.outcome = TrialOutcome::kFailure;
     result.failure_mode = std::string(failure_mode::kManual);

@@ -46,7 +46,6 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   const world::CollisionWorld collision(setup.world, setup.octree);
   RobotSystem robot(hardware.autopilot(), hardware.arm(), hardware.gripper(),
                     hardware.motion_capture(), hardware.tracker(), setup.world.robot, setup.robot);
-  robot.set_controller_fault([&hardware] { return hardware.ControllerFault().has_value(); });
 
   dsl::ManualClock clock(hardware.time());
   TrialTraceBuffer trace;
@@ -77,6 +76,19 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
 
   int last_state = engine->state();
   bool flew = false;
+  // Each time the robot saw a driver stop responding, and whether it came back (for the
+  // diagnosis).
+  std::vector<HealthObservation> health;
+  auto observe_health = [&health](const std::string& driver, const hw::DriverStatus& status,
+                                  double now) {
+    HealthObservation* last = nullptr;
+    for (HealthObservation& seen : health) {
+      if (seen.driver == driver) last = &seen;
+    }
+    const bool down = status.health == hw::DriverHealth::kNotResponding;
+    if (down && (last == nullptr || last->recovered)) health.push_back({driver, now, false});
+    if (!down && last != nullptr) last->recovered = true;
+  };
   double safe_since = 0.0;
   TrialEnding ending;
 
@@ -106,6 +118,10 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
 
     const hw::AutopilotState autopilot = hardware.autopilot().State();
     flew = flew || autopilot.mode != hw::FlightMode::kLanded;
+    if (flew) {
+      observe_health("camera", hardware.tracker().Status(), now);
+      observe_health("motion_capture", hardware.motion_capture().Status(), now);
+    }
     const int state = engine->state();
     if (hardware.simulation().Crash().crashed) {
       ending.end = TrialEnd::kCrash;
@@ -140,10 +156,13 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   result.trackers = robot.tracker_usage();
   result.final_state = engine->state_name();
   if (samples) result.samples = samples->Finish();
+  // The injected faults, kept beside the diagnosis (never read by it).
   for (const hw::sim::FaultRecord& fault : hardware.faults().Log()) {
     if (fault.started) {
-      result.faults_injected.push_back(std::string(hw::sim::FaultName(fault.kind)) + ": " +
-                                       fault.detail);
+      result.faults_injected.push_back({std::string(hw::sim::FaultName(fault.kind)), fault.time_s,
+                                        fault.detail, fault.took_effect,
+                                        fault.took_effect ? fault.effect_time_s : 0.0,
+                                        fault.took_effect ? fault.effect : std::string()});
     }
   }
   // The observers: package bookkeeping from the trace and the world, then the verdict.
@@ -163,7 +182,24 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
                Holds(condition, call_holds, static_cast<int>(condition.nodes.size()) - 1);
       },
       &result);
-  AttachDiagnosis(LegacyFaultLabel(hardware.faults().Log()), &result);
+  // A failure the mission cannot name takes the cause diagnosed from what was observed.
+  DiagnosisInputs inputs;
+  inputs.trace = &trace.records();
+  inputs.picks = packages.picks;
+  inputs.health = health;
+  const world::Simulation& simulation = hardware.simulation();
+  for (int i = 0; i < simulation.package_count(); ++i) {
+    const world::Package& package = setup.world.packages[static_cast<std::size_t>(i)];
+    const std::optional<int> slot = simulation.PackageSlot(i);
+    const Eigen::Vector3d at = simulation.PackageState(i).pose.translation();
+    const world::Slot* resting = slot ? setup.world.FindSlot(*slot) : nullptr;
+    inputs.packages.push_back(
+        {package.marker_id, slot && *slot == package.destination_slot, setup.world.InPickArea(at),
+         (resting != nullptr ? "in slot " + resting->name + ", " : std::string()) + "at (" +
+             std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " +
+             std::to_string(at.z()) + ") m"});
+  }
+  AttachDiagnosis(DiagnoseFailure(inputs), &result);
   if (setup.keep_trace) {
     result.trace = trace.Take();
     // Engine records and behaviour notes interleave in the order they happened.

@@ -4,8 +4,6 @@ namespace sortie::app {
 
 namespace {
 
-using hw::sim::FaultKind;
-
 std::string CrashDetail(const world::CrashInfo& crash, const std::string& state) {
   return "crash at " + std::to_string(crash.time) + " s: robot body " +
          std::to_string(static_cast<int>(crash.robot_body)) + " hit body kind " +
@@ -64,58 +62,19 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
                            " without reaching a declared outcome";
 }
 
-std::string FailureModeOfFault(FaultKind kind) {
-  switch (kind) {
-    case FaultKind::kObjectMisplacedOnShelf:
-      return std::string(failure_mode::kObjectMisplaced);
-    case FaultKind::kGripperFailsToHold:
-      return std::string(failure_mode::kGripperFailedToHold);
-    case FaultKind::kMocapLostWhileGripping:
-      return std::string(failure_mode::kMotionCaptureLost);
-    case FaultKind::kControllerFailure:
-      return std::string(failure_mode::kControllerFailed);
-    case FaultKind::kGripperSwitchFailsToDetect:
-      return std::string(failure_mode::kGripperSwitchFailed);
-    case FaultKind::kObjectOutOfWorkspace:
-      return std::string(failure_mode::kObjectOutOfWorkspace);
-    case FaultKind::kCameraStops:
-      return std::string(failure_mode::kCameraStopped);
-    case FaultKind::kWindGusts:
-      return "wind_gusts";
-    case FaultKind::kBatterySag:
-      return "battery_sag";
-    case FaultKind::kMarkerOcclusion:
-      return "marker_occlusion";
-    case FaultKind::kTrackerIdConfusion:
-      return "tracker_id_confusion";
-  }
-  return "";
-}
-
-std::optional<FaultLabel> LegacyFaultLabel(const std::vector<hw::sim::FaultRecord>& fault_log) {
-  for (const hw::sim::FaultRecord& fault : fault_log) {
-    if (!fault.started) continue;
-    const std::string mode = FailureModeOfFault(fault.kind);
-    if (mode.empty()) continue;
-    return FaultLabel{mode,
-                      fault.key + " at " + std::to_string(fault.time_s) + " s: " + fault.detail};
-  }
-  return std::nullopt;
-}
-
 std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages) {
   if (call.name == "all_placed") return packages.placed == packages.total;
   if (call.name == "some_placed") return packages.placed > 0;
   return std::nullopt;
 }
 
-void AttachDiagnosis(const std::optional<FaultLabel>& diagnosis, TrialResult* result) {
+void AttachDiagnosis(const std::optional<Diagnosis>& diagnosis, TrialResult* result) {
   if (!diagnosis || result->outcome == TrialOutcome::kSuccess) return;
   if (result->failure_mode != failure_mode::kMissionIncomplete &&
       result->failure_mode != failure_mode::kSuccessConditionUnmet) {
     return;
   }
-  result->failure_detail = diagnosis->detail + " (the mission: " + result->failure_detail + ")";
+  result->failure_detail = diagnosis->evidence + " (the mission: " + result->failure_detail + ")";
   result->failure_mode = diagnosis->failure_mode;
 }
 

@@ -9,9 +9,10 @@
 //                    safe state, out of time, a final state without outcome; any trial of a
 //                    mission declaring none) is incomplete; a crash is a crash.
 //   AttachDiagnosis  a failure the mission could not name (incomplete, success condition unmet)
-//                    takes the diagnosed cause as its mode (the Table 6.4 fault that took effect,
-//                    LegacyFaultLabel below, issue 16's to replace), the mission's reading kept
-//                    in the detail. A failure mode the mission declares is never replaced.
+//                    takes the diagnosed cause as its mode (DiagnoseFailure, failure_diagnosis.h:
+//                    from what was observed, never from the injected-fault record), the
+//                    mission's reading kept in the detail. A failure mode the mission declares
+//                    is never replaced.
 #pragma once
 
 #include <functional>
@@ -20,10 +21,10 @@
 #include <string_view>
 #include <vector>
 
+#include "app/trials/failure_diagnosis.h"
 #include "app/trials/pick_observer.h"
 #include "app/trials/trial_result.h"
 #include "dsl/mission_model.h"
-#include "hw/sim/fault_injector.h"
 #include "world/simulation.h"
 
 namespace sortie::app {
@@ -51,23 +52,12 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
 // answer it).
 std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages);
 
-// --- Failure diagnosis (issue 16 replaces it with a diagnosis from what was observed) -----------
-
-// The Table 6.4 failure mode a fault kind maps to ("" for faults outside the table). Legacy: it
-// reads the fault injector's record, which a diagnosis from what was observed replaces (issue 16).
-std::string FailureModeOfFault(hw::sim::FaultKind kind);
-
-// The first Table 6.4 fault that took effect: its mode and "<key> at <t> s: <detail>".
-struct FaultLabel {
-  std::string failure_mode;
-  std::string detail;
-};
-std::optional<FaultLabel> LegacyFaultLabel(const std::vector<hw::sim::FaultRecord>& fault_log);
+// --- Failure diagnosis -----------------------------------------------------------------------
 
 // Replaces a failure mode the mission did not declare (mission_incomplete,
-// success_condition_unmet) with `diagnosis`, if any: mode = the diagnosed one, detail = its
-// detail followed by the mission's reading. Success, crashes, timeouts and declared failure
-// modes are left as they are.
-void AttachDiagnosis(const std::optional<FaultLabel>& diagnosis, TrialResult* result);
+// success_condition_unmet) with the observed `diagnosis`, if any: mode = the diagnosed one,
+// detail = its evidence followed by the mission's reading. Success, crashes, timeouts and
+// declared failure modes are left as they are.
+void AttachDiagnosis(const std::optional<Diagnosis>& diagnosis, TrialResult* result);
 
 }  // namespace sortie::app

@@ -126,9 +126,9 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
             "application|sortie\nschema_version|2\n");
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
-      "campaign_files\ncampaign_summary\ncampaigns\nfailure_modes\nhardware_trials\nmeta\n"
-      "pick_times\npicks\nrejections\ntracking\ntracking_summary\ntransitions\ntrial_samples\n"
-      "trials\n");
+      "campaign_files\ncampaign_parameters\ncampaign_summary\ncampaigns\nfailure_modes\n"
+      "hardware_trials\ninjected_faults\nmeta\npick_times\npicks\nrejections\ntracking\n"
+      "tracking_summary\ntransitions\ntrial_samples\ntrials\n");
 }
 
 // Issue 15: the `param` values a campaign ran with, overrides marked, in declaration order.

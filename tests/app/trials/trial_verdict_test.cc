@@ -35,14 +35,14 @@ TrialResult Failed(std::string_view mode, const std::string& detail) {
   return result;
 }
 
-const FaultLabel kDiagnosis{"gripper_failed_to_hold", "faults.gripper_fails_to_hold at 12 s"};
+const Diagnosis kDiagnosis{"gripper_failed_to_hold", "the package fell at 12 s while held"};
 
 TEST(TrialVerdict, ADiagnosisNamesAFailureTheMissionCouldNotName) {
   TrialResult incomplete = Failed(failure_mode::kMissionIncomplete, "ended safe_wait in Hovering");
   AttachDiagnosis(kDiagnosis, &incomplete);
   EXPECT_EQ(incomplete.failure_mode, "gripper_failed_to_hold");
   EXPECT_EQ(incomplete.failure_detail,
-            "faults.gripper_fails_to_hold at 12 s (the mission: ended safe_wait in Hovering)");
+            "the package fell at 12 s while held (the mission: ended safe_wait in Hovering)");
   TrialResult unmet = Failed(failure_mode::kSuccessConditionUnmet, "reached Sorted but ...");
   AttachDiagnosis(kDiagnosis, &unmet);
   EXPECT_EQ(unmet.failure_mode, "gripper_failed_to_hold");

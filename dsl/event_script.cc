@@ -130,7 +130,9 @@ std::string ResolveEventCall(const MissionModel& model, const EventCall& call, i
   const int index = model.FindEvent(call.name);
   if (index < 0) return "mission " + model.name + " declares no event '" + call.name + "'";
   const Event& declared = model.events[static_cast<std::size_t>(index)];
-  for (const auto& [name, value] : call.arguments) {
+  for (const auto& argument : call.arguments) {
+    // Not a structured binding: clang 14 cannot capture one in a lambda.
+    const std::string& name = argument.first;
     const bool known = std::any_of(declared.parameters.begin(), declared.parameters.end(),
                                    [&](const Parameter& p) { return p.name == name; });
     if (!known) return declared.name + " has no parameter '" + name + "'";

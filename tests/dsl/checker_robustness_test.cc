@@ -2,12 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 
 #include "dsl/checker.h"
 #include "tests/dsl/test_vocabulary.h"
 
 namespace sortie::dsl {
 namespace {
+
+using namespace std::string_literals;
 
 CheckResult Check(std::string_view text) {
   static const Vocabulary vocabulary = testing::TestVocabulary();
@@ -85,7 +88,9 @@ TEST(CheckerRobustness, ManyUnclosedBracesAndParensAreDiagnosed) {
 }
 
 TEST(CheckerRobustness, NulBytesAndCarriageReturnsAreHandled) {
-  const std::string text = std::string("mission n\r\ninitial A\r\nstate A\0\r\n", 34);
+  // 32 bytes, the NUL included; the length comes from the literal, not from a count by hand
+  // (a hand count of 34 read past the 33-byte array).
+  const std::string text = "mission n\r\ninitial A\r\nstate A\0\r\n"s;
   const CheckResult result = Check(text);
   ExpectConsistent(result, text);
   ASSERT_FALSE(result.ok());

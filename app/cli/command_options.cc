@@ -1,5 +1,11 @@
 #include "app/cli/command_options.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <iostream>
 
 namespace sortie::app {
@@ -35,6 +41,67 @@ std::optional<ParsedOptions> ParseCommandOptions(
     return std::nullopt;
   }
   return parsed;
+}
+
+bool WriteOutputFile(const std::filesystem::path& path, std::string_view text, bool force,
+                     const char* command, std::ostream& err) {
+  const auto refuse = [&](const std::string& reason) {
+    err << "sortie " << command << ": " << path.string() << ": " << reason << "\n";
+    return false;
+  };
+  struct stat info {};
+  mode_t mode = 0;
+  if (lstat(path.c_str(), &info) == 0) {
+    if (S_ISLNK(info.st_mode)) {
+      if (!force) return refuse("a symbolic link; not written through (--force replaces the link)");
+    } else if (!S_ISREG(info.st_mode)) {
+      return refuse("not a regular file; not written");
+    } else {
+      mode = info.st_mode & 07777;
+      if (info.st_size > 0 && !force) {
+        std::string head(kMarkWindow, '\0');
+        const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+        const ssize_t n = fd < 0 ? -1 : read(fd, head.data(), head.size());
+        if (fd >= 0) close(fd);
+        head.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+        if (head.find(kWrittenBySortieMark) == std::string::npos) {
+          return refuse(
+              "exists and was not written by sortie; not overwritten (--force overwrites it)");
+        }
+      }
+    }
+  } else if (errno != ENOENT) {
+    return refuse(std::strerror(errno));
+  }
+  const std::filesystem::path parent = path.has_parent_path() ? path.parent_path() : ".";
+  std::error_code error;
+  if (!std::filesystem::is_directory(parent, error)) {
+    return refuse("directory " + parent.string() +
+                  " does not exist (sortie creates no directories)");
+  }
+  if (mode == 0) {
+    const mode_t mask = umask(0);
+    umask(mask);
+    mode = 0666 & ~mask;
+  }
+  std::string temporary = (parent / ("." + path.filename().string() + ".sortie-XXXXXX")).string();
+  const int fd = mkostemp(temporary.data(), O_CLOEXEC);
+  if (fd < 0) return refuse(std::string("cannot write: ") + std::strerror(errno));
+  bool ok = fchmod(fd, mode) == 0;
+  for (std::size_t written = 0; ok && written < text.size();) {
+    const ssize_t n = write(fd, text.data() + written, text.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) written += static_cast<std::size_t>(n);
+  }
+  const int saved = errno;
+  ok = close(fd) == 0 && ok;
+  if (!ok || rename(temporary.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(ok ? errno : saved);
+    unlink(temporary.c_str());
+    return refuse("cannot write: " + reason);
+  }
+  return true;
 }
 
 int NotBuiltYet(const CommandContext& context, const char* name, const char* issue) {

@@ -18,7 +18,8 @@ int CompileCommand(const CommandContext& context) {
                         "the header to write ('-' or absent: standard output)")(
       "robot", po::value<std::string>()->default_value(""),
       "check against this robot's vocabulary instead of the file's `robot`")(
-      "file", po::value<std::string>(), "the mission file");
+      "force", "overwrite OUT.h even if sortie did not write it")("file", po::value<std::string>(),
+                                                                  "the mission file");
   po::positional_options_description positional;
   positional.add("file", 1);
   const auto parsed =
@@ -53,11 +54,7 @@ int CompileCommand(const CommandContext& context) {
     context.out << header;
     return kExitOk;
   }
-  std::ofstream out(output, std::ios::binary | std::ios::trunc);
-  out << header;
-  out.close();
-  if (!out) {
-    context.err << "sortie compile: cannot write " << output << "\n";
+  if (!WriteOutputFile(output, header, parsed->values.count("force") > 0, "compile", context.err)) {
     return kExitUsage;
   }
   context.err << "sortie compile: wrote " << output << " (" << dsl::MsmRowCount(*check.result.model)

@@ -6,7 +6,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <string>
 
 #include "app/behaviours/robot_vocabulary.h"
@@ -21,32 +20,50 @@ namespace po = boost::program_options;
 
 namespace {
 
-// Runs `dot -Tsvg -o output` with `dot_text` on its stdin. Returns "" or an error message.
-std::string RenderSvg(const std::string& dot_text, const std::string& output) {
-  int pipe_fds[2];
-  if (pipe(pipe_fds) != 0) return std::string("pipe: ") + std::strerror(errno);
+// Runs `dot -Tsvg` with `dot_text` on its stdin and returns its standard output in `*svg`.
+// Returns "" or an error message. dot reads its whole input before it writes: no deadlock.
+std::string RenderSvg(const std::string& dot_text, std::string* svg) {
+  int in_fds[2], out_fds[2];
+  if (pipe(in_fds) != 0) return std::string("pipe: ") + std::strerror(errno);
+  if (pipe(out_fds) != 0) {
+    close(in_fds[0]);
+    close(in_fds[1]);
+    return std::string("pipe: ") + std::strerror(errno);
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, pipe_fds[0], STDIN_FILENO);
-  posix_spawn_file_actions_addclose(&actions, pipe_fds[1]);
-  std::string program = "dot", format = "-Tsvg", flag = "-o", out = output;
-  char* argv[] = {program.data(), format.data(), flag.data(), out.data(), nullptr};
+  posix_spawn_file_actions_adddup2(&actions, in_fds[0], STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, out_fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, in_fds[1]);
+  posix_spawn_file_actions_addclose(&actions, out_fds[0]);
+  std::string program = "dot", format = "-Tsvg";
+  char* argv[] = {program.data(), format.data(), nullptr};
   pid_t pid = 0;
   const int spawned = posix_spawnp(&pid, "dot", &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
-  close(pipe_fds[0]);
+  close(in_fds[0]);
+  close(out_fds[1]);
   if (spawned != 0) {
-    close(pipe_fds[1]);
+    close(in_fds[1]);
+    close(out_fds[0]);
     return std::string("cannot run Graphviz 'dot': ") + std::strerror(spawned);
   }
   std::size_t written = 0;
   while (written < dot_text.size()) {
-    const ssize_t n = write(pipe_fds[1], dot_text.data() + written, dot_text.size() - written);
+    const ssize_t n = write(in_fds[1], dot_text.data() + written, dot_text.size() - written);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;
     written += static_cast<std::size_t>(n);
   }
-  close(pipe_fds[1]);
+  close(in_fds[1]);
+  char buffer[65536];
+  for (;;) {
+    const ssize_t n = read(out_fds[0], buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    svg->append(buffer, static_cast<std::size_t>(n));
+  }
+  close(out_fds[0]);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
@@ -63,7 +80,8 @@ int GraphCommand(const CommandContext& context) {
                         "on stdout")(
       "robot", po::value<std::string>()->default_value(""),
       "check against this robot's vocabulary instead of the file's `robot`")(
-      "file", po::value<std::string>(), "mission file");
+      "force", "overwrite OUT even if sortie did not write it")("file", po::value<std::string>(),
+                                                                "mission file");
   po::positional_options_description positional;
   positional.add("file", 1);
   const auto parsed = ParseCommandOptions(context, "graph", "[OPTIONS] FILE [-o OUT.dot|OUT.svg]",
@@ -95,21 +113,21 @@ int GraphCommand(const CommandContext& context) {
     context.out << text;
     return kExitOk;
   }
+  // The mark lets a later `graph -o` know the file as its own (WriteOutputFile).
+  const bool force = parsed->values.count("force") > 0;
   if (dot) {
-    std::ofstream stream(output, std::ios::binary);
-    stream << text;
-    if (!stream) {
-      context.err << "sortie graph: cannot write '" << output << "'\n";
-      return kExitUsage;
-    }
-    return kExitOk;
+    const std::string marked = "// Drawn by `sortie graph` from " + file + "\n" + text;
+    return WriteOutputFile(output, marked, force, "graph", context.err) ? kExitOk : kExitUsage;
   }
-  const std::string error = RenderSvg(text, output);
+  std::string svg_text;
+  const std::string error = RenderSvg(text, &svg_text);
   if (!error.empty()) {
     context.err << "sortie graph: " << error << "\n";
     return kExitUsage;
   }
-  return kExitOk;
+  const std::size_t prolog_end = svg_text.starts_with("<?xml") ? svg_text.find('\n') + 1 : 0;
+  svg_text.insert(prolog_end, "<!-- Drawn by `sortie graph` from " + file + " -->\n");
+  return WriteOutputFile(output, svg_text, force, "graph", context.err) ? kExitOk : kExitUsage;
 }
 
 }  // namespace sortie::app

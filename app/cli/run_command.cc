@@ -358,6 +358,7 @@ int RunCommand(const CommandContext& context) {
     return kExitUsage;
   }
 
+  std::optional<CampaignClaim> claim;  // issue 17: one process runs a campaign at a time
   std::int64_t campaign_id = 0;
   try {
     if (resume) {
@@ -396,6 +397,7 @@ int RunCommand(const CommandContext& context) {
           TrackingControllerName(controller.value_or(TrackingController::kAcceleration));
       campaign_id = database->CreateCampaign(spec);
     }
+    claim.emplace(*database, campaign_id);
   } catch (const TrialDatabaseError& error) {
     context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
     return kExitUsage;

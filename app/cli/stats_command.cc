@@ -14,17 +14,6 @@ namespace po = boost::program_options;
 
 namespace {
 
-bool WriteFile(const std::filesystem::path& path, const std::string& text, std::ostream& err) {
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  file << text;
-  file.close();
-  if (!file) {
-    err << "sortie stats: cannot write " << path.string() << "\n";
-    return false;
-  }
-  return true;
-}
-
 void ListCampaigns(const TrialDatabase& database, std::ostream& out) {
   out << "id  created               trials     mission  world  controller  engine\n";
   for (const CampaignRecord& c : database.Campaigns()) {
@@ -45,6 +34,7 @@ int StatsCommand(const CommandContext& context) {
       "format", po::value<std::string>()->default_value("table"), "table, json or csv")(
       "plots", po::value<std::string>(),
       "directory for figure_6_10_tracking_errors.svg and figure_6_11_pick_times.svg")(
+      "force", "overwrite figure files in DIR even if sortie did not write them")(
       "list", "list the database's campaigns");
   po::positional_options_description positional;
   positional.add("database", 1);
@@ -93,18 +83,31 @@ int StatsCommand(const CommandContext& context) {
     WriteStatistics(context.out, statistics, format);
 
     if (values.count("plots") > 0) {
+      // One directory level is created (its parent must exist), never a tree (issue 17).
       const std::filesystem::path directory = values["plots"].as<std::string>();
       std::error_code error;
-      std::filesystem::create_directories(directory, error);
-      if (error) {
-        context.err << "sortie stats: cannot create " << directory.string() << ": "
-                    << error.message() << "\n";
-        return kExitUsage;
+      if (!std::filesystem::is_directory(directory, error)) {
+        const std::filesystem::path parent =
+            directory.has_parent_path() ? directory.parent_path() : ".";
+        if (!std::filesystem::is_directory(parent, error) ||
+            !std::filesystem::create_directory(directory, error) || error) {
+          context.err << "sortie stats: cannot create " << directory.string()
+                      << (error ? ": " + error.message()
+                                : std::string(": ") + parent.string() + " is not a directory")
+                      << "\n";
+          return kExitUsage;
+        }
       }
+      const bool force = values.count("force") > 0;
+      const auto mark = [](const std::string& svg) {
+        return "<!-- Drawn by `sortie stats` -->\n" + svg;
+      };
       const std::filesystem::path errors_svg = directory / "figure_6_10_tracking_errors.svg";
       const std::filesystem::path times_svg = directory / "figure_6_11_pick_times.svg";
-      if (!WriteFile(errors_svg, TrackingErrorSvg(statistics), context.err) ||
-          !WriteFile(times_svg, PickTimeHistogramSvg(statistics), context.err)) {
+      if (!WriteOutputFile(errors_svg, mark(TrackingErrorSvg(statistics)), force, "stats",
+                           context.err) ||
+          !WriteOutputFile(times_svg, mark(PickTimeHistogramSvg(statistics)), force, "stats",
+                           context.err)) {
         return kExitUsage;
       }
       context.err << "sortie stats: wrote " << errors_svg.string() << " and " << times_svg.string()

@@ -5,11 +5,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <csignal>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <system_error>
@@ -328,6 +335,7 @@ struct TrialDatabase::Impl {
   // Write statements, prepared once (kReadWrite only).
   std::unique_ptr<Statement> begin, commit;
   std::unique_ptr<Statement> insert_trial, insert_transition, insert_pick, insert_tracking;
+  bool empty_sqlite = false;  // Identify() found an sqlite file without any schema
 
   ~Impl() {
     begin.reset();
@@ -367,7 +375,53 @@ struct TrialDatabase::Impl {
     sqlite3_busy_timeout(db, options.busy_timeout_ms);
   }
 
+  // Issue 17, what `--db` may name: never an sqlite URI or ":memory:" (the results would land
+  // elsewhere or vanish while sortie reports them logged), never an existing path that is not a
+  // regular file (a device, FIFO or directory: sqlite would create its journal beside /dev/null).
+  void RefuseSpecialPath() const {
+    std::string lower = path_text.substr(0, 5);
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (path_text.empty() || path_text == ":memory:" || lower == "file:") {
+      throw TrialDatabaseError(
+          Kind::kCannotOpen,
+          "'" + path_text + "': not a file path (sqlite URIs and :memory: are refused; for a " +
+              "file so named write ./" + path_text + ")");
+    }
+    std::error_code error;
+    const auto status = std::filesystem::status(path, error);
+    if (!error && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+      throw TrialDatabaseError(
+          Kind::kCannotOpen,
+          path_text + ": not a regular file (a device, FIFO, socket or directory); a trial " +
+              "database is one regular file");
+    }
+  }
+
+  // Issue 17: before an existing, non-empty file is opened for writing it is identified through
+  // a read-only connection, so that a file that is not a sortie database (another program's
+  // sqlite file, a hot journal included) is refused before sqlite could change it.
+  void IdentifyBeforeWriting() const {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path, error) ||
+        std::filesystem::file_size(path, error) == 0 || error) {
+      return;
+    }
+    Impl probe;
+    probe.path = path;
+    probe.path_text = path_text;
+    probe.options = options;
+    probe.options.mode = Mode::kReadOnly;
+    try {
+      probe.Open();
+    } catch (const TrialDatabaseError&) {
+      if (!probe.empty_sqlite) throw;  // an empty sqlite file receives the schema
+    }
+  }
+
   void Open() {
+    RefuseSpecialPath();
+    if (options.mode == Mode::kReadWrite) IdentifyBeforeWriting();
     if (options.mode == Mode::kReadOnly) {
       std::error_code error;
       if (!std::filesystem::is_regular_file(path, error)) {
@@ -419,6 +473,7 @@ struct TrialDatabase::Impl {
     const std::int64_t version = QueryInt("PRAGMA user_version");
     const std::int64_t objects = QueryInt("SELECT count(*) FROM sqlite_schema");
     if (application_id == 0 && version == 0 && objects == 0) {
+      empty_sqlite = true;
       if (options.mode == Mode::kReadOnly) {
         throw TrialDatabaseError(Kind::kNotSortieDatabase,
                                  path_text + ": an empty sqlite file, not a sortie trial database");
@@ -880,6 +935,110 @@ std::string TrialDatabase::IntegrityCheck() const {
   }
   return problems;
 }
+
+// ---------------------------------------------------------------------------------------------
+// Issue 17: one process runs a campaign at a time. The claim is a row of campaign_runs (created
+// on first use, so that databases without it stay as they are) naming the process; a row whose
+// process is gone (killed, crashed) is taken over. Every step is one BEGIN IMMEDIATE transaction.
+
+namespace {
+
+// Field 22 of /proc/PID/stat (start time in clock ticks since boot): with the pid, it tells a
+// live claimant from a later process that reuses its pid. "" where /proc cannot tell.
+std::string ProcessStartTime(long pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const std::size_t paren = text.rfind(')');
+  if (paren == std::string::npos) return "";
+  std::istringstream fields(text.substr(paren + 1));
+  std::string field;
+  for (int i = 3; i <= 22 && fields >> field; ++i) {
+    if (i == 22) return field;
+  }
+  return "";
+}
+
+std::string HostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) return "";
+  return name;
+}
+
+bool ProcessAlive(long pid, const std::string& start_time) {
+  if (pid <= 0) return false;
+  if (kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) return false;
+  return start_time.empty() || ProcessStartTime(pid).empty() || ProcessStartTime(pid) == start_time;
+}
+
+}  // namespace
+
+void TrialDatabase::ClaimCampaign(std::int64_t campaign_id) {
+  impl_->RequireWritable();
+  impl_->RequireCampaign(campaign_id);
+  impl_->Exec("BEGIN IMMEDIATE", "claiming the campaign");
+  try {
+    impl_->Exec(
+        "CREATE TABLE IF NOT EXISTS campaign_runs (\n"
+        "  campaign_id   INTEGER PRIMARY KEY REFERENCES campaigns (id),\n"
+        "  pid           INTEGER NOT NULL,\n"
+        "  host          TEXT NOT NULL,\n"
+        "  process_start TEXT NOT NULL,\n"
+        "  since         TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))\n"
+        ")",
+        "claiming the campaign");
+    Statement holder(impl_->db, impl_->path_text,
+                     "SELECT pid, host, process_start, since FROM campaign_runs WHERE "
+                     "campaign_id = ?");
+    holder.Bind(1, campaign_id);
+    const std::string host = HostName();
+    if (holder.Step()) {
+      const long pid = static_cast<long>(holder.Int(0));
+      const std::string other_host = holder.Text(1);
+      if (other_host != host || ProcessAlive(pid, holder.Text(2))) {
+        const std::string message = impl_->path_text + ": campaign " + std::to_string(campaign_id) +
+                                    " is being run by process " + std::to_string(pid) +
+                                    (other_host != host ? " on " + other_host : "") + " since " +
+                                    holder.Text(3) +
+                                    "; wait for it to finish, or stop it and resume";
+        throw TrialDatabaseError(Kind::kBusy, message);
+      }
+    }
+    Statement claim(impl_->db, impl_->path_text,
+                    "INSERT OR REPLACE INTO campaign_runs (campaign_id, pid, host, process_start) "
+                    "VALUES (?, ?, ?, ?)");
+    const long self = static_cast<long>(getpid());
+    const std::string start_time = ProcessStartTime(self);
+    claim.Bind(1, campaign_id)
+        .Bind(2, static_cast<std::int64_t>(self))
+        .Bind(3, std::string_view(host))
+        .Bind(4, std::string_view(start_time))
+        .Run();
+    impl_->Exec("COMMIT", "claiming the campaign");
+  } catch (...) {
+    sqlite3_exec(impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void TrialDatabase::ReleaseCampaign(std::int64_t campaign_id) noexcept {
+  sqlite3_stmt* statement = nullptr;
+  if (sqlite3_prepare_v2(impl_->db, "DELETE FROM campaign_runs WHERE campaign_id = ? AND pid = ?",
+                         -1, &statement, nullptr) != SQLITE_OK) {
+    sqlite3_finalize(statement);
+    return;
+  }
+  sqlite3_bind_int64(statement, 1, campaign_id);
+  sqlite3_bind_int64(statement, 2, static_cast<std::int64_t>(getpid()));
+  sqlite3_step(statement);  // best effort: a claim left behind is taken over (process gone)
+  sqlite3_finalize(statement);
+}
+
+CampaignClaim::CampaignClaim(TrialDatabase& database, std::int64_t campaign_id)
+    : database_(database), campaign_id_(campaign_id) {
+  database_.ClaimCampaign(campaign_id_);
+}
+
+CampaignClaim::~CampaignClaim() { database_.ReleaseCampaign(campaign_id_); }
 
 // ---------------------------------------------------------------------------------------------
 // Trace kinds.

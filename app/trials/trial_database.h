@@ -166,9 +166,29 @@ class TrialDatabase {
   // `PRAGMA integrity_check`: "ok" or sqlite's list of problems.
   std::string IntegrityCheck() const;
 
+  // Issue 17: a campaign is run by one process at a time. ClaimCampaign records this process as
+  // the campaign's runner (table campaign_runs, created on first use) and throws kBusy, naming
+  // the other process, while a live one holds it; a claim whose process is gone is taken over.
+  // ReleaseCampaign drops this process's claim. Prefer CampaignClaim.
+  void ClaimCampaign(std::int64_t campaign_id);
+  void ReleaseCampaign(std::int64_t campaign_id) noexcept;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+// Holds a campaign's claim (TrialDatabase::ClaimCampaign) for its lifetime.
+class CampaignClaim {
+ public:
+  CampaignClaim(TrialDatabase& database, std::int64_t campaign_id);  // throws kBusy
+  ~CampaignClaim();
+  CampaignClaim(const CampaignClaim&) = delete;
+  CampaignClaim& operator=(const CampaignClaim&) = delete;
+
+ private:
+  TrialDatabase& database_;
+  std::int64_t campaign_id_;
 };
 
 // Encoding helpers, shared with the statistics' JSON output and tested on their own.

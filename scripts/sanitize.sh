@@ -78,7 +78,7 @@ if wants clang; then
   begin "clang ubsan+float-cast-overflow: tests"
   # The shell tests of the sortie binary need `sortie`, which this stage does not build.
   ctest --test-dir build-clang --output-on-failure -j "$jobs" --timeout 900 \
-    -E '^(RunSignals|RunExitCodes|RunResume)[.]'
+    -E '^(RunSignals|RunExitCodes|RunResume|CliFiles|CliUsage)[.]'
   end "clang ubsan+float-cast-overflow: tests"
 fi
 

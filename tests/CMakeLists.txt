@@ -37,6 +37,10 @@ add_test(NAME RunResume.TakesTheRecordAndRefusesADifferentWorldFaultsOrEngine
 add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_exit_codes_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+# Issue 17, files outside what was asked: --db paths, foreign files, -o/--plots, campaign claims.
+add_test(NAME CliFiles.DbPathsForeignFilesOutputsAndConcurrentResumes
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/file_safety_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
 
 sortie_test(layering_tests SOURCES layering/layering_test.cc layering/include_rules.cc DEPS)
 

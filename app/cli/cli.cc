@@ -3,6 +3,7 @@
 #include <ostream>
 #include <string_view>
 
+#include "app/cli/command_options.h"
 #include "app/cli/commands.h"
 #include "base/check.h"
 
@@ -37,7 +38,8 @@ void PrintUsage(std::ostream& stream) {
     stream << "  " << std::left << std::setw(9) << command.name << command.summary << "\n";
   }
   stream << "\n'sortie COMMAND --help' describes a command's options.\n"
-            "exit codes: 0 ok, 1 mission or trial failure, 2 usage or input error\n";
+            "exit codes: 0 ok, 1 mission or trial failure, 2 usage or input error, 3 internal\n"
+            "error (a bug in sortie), 128+N stopped by signal N (130 SIGINT, 143 SIGTERM)\n";
 }
 
 }  // namespace
@@ -63,6 +65,10 @@ int Main(int argc, const char* const* argv, std::ostream& out, std::ostream& err
   if (it == commands.end()) {
     err << "sortie: unknown " << (first.starts_with("-") ? "option" : "command") << " '" << first
         << "'\n";
+    std::vector<std::string> names = {"--help", "--version"};
+    for (const Command& command : commands) names.emplace_back(command.name);
+    const std::string closest = ClosestName(first, names);
+    if (!closest.empty()) err << "did you mean '" << closest << "'?\n";
     PrintUsage(err);
     return kExitUsage;
   }

@@ -4,9 +4,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <iostream>
+#include <sstream>
+#include <vector>
 
 namespace sortie::app {
 
@@ -14,12 +18,147 @@ namespace po = boost::program_options;
 
 namespace {
 
+// A value name for an option whose table gave none ("arg"), by its long name (issue 17: the help
+// says `--db FILE`, not `--db arg`).
+std::string DefaultValueName(const std::string& long_name) {
+  static const std::vector<std::pair<std::string, std::string>> names = {
+      {"db", "FILE"},          {"mission", "FILE"},      {"world", "FILE"},
+      {"faults", "FILE"},      {"events", "FILE"},       {"hardware", "FILE"},
+      {"output", "FILE"},      {"junit", "FILE"},        {"robot", "NAME"},
+      {"seed", "N"},           {"trials", "N"},          {"jobs", "N"},
+      {"resume", "ID"},        {"campaign", "ID"},       {"compare", "ID"},
+      {"max-time", "SECONDS"}, {"controller", "NAME"},   {"monitor", "[ADDR:]PORT"},
+      {"realtime", "FACTOR"},  {"engine", "interp|msm"}, {"format", "FORMAT"},
+      {"plots", "DIR"},        {"port", "PORT"},         {"address", "ADDR"},
+  };
+  for (const auto& [name, value] : names) {
+    if (name == long_name) return value;
+  }
+  std::string upper;
+  for (const char c : long_name) {
+    upper += c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  }
+  return upper;
+}
+
 void PrintUsage(std::ostream& stream, const char* name, const char* usage,
-                const po::options_description& options) {
-  stream << "usage: sortie " << name << " " << usage << "\n\n" << options;
+                const po::options_description& options,
+                const po::positional_options_description& positional) {
+  stream << "usage: sortie " << name << " " << usage << "\n\n"
+         << FormatOptionsHelp(DescribeOptions(options, positional));
 }
 
 }  // namespace
+
+std::vector<OptionHelp> DescribeOptions(const po::options_description& options,
+                                        const po::positional_options_description& positional) {
+  std::vector<std::string> hidden;
+  const unsigned positions = positional.max_total_count();
+  for (unsigned i = 0; i < positions && i < 16; ++i) {
+    hidden.push_back(positional.name_for_position(i));
+  }
+  std::vector<OptionHelp> described;
+  for (const auto& option : options.options()) {
+    OptionHelp help;
+    help.long_name = option->long_name();
+    if (std::find(hidden.begin(), hidden.end(), help.long_name) != hidden.end()) continue;
+    // format_name() is "-j [ --jobs ]" or "--db".
+    const std::string name = option->format_name();
+    if (name.size() >= 2 && name[0] == '-' && name[1] != '-') help.short_name = name.substr(0, 2);
+    help.description = option->description();
+    // semantic()->name() is "", "VAR", "VAR (=default)" or "[=VAR(=implicit)] (=default)".
+    std::string value = option->semantic()->name();
+    const std::size_t default_at = value.rfind(" (=");
+    if (default_at != std::string::npos && value.ends_with(")")) {
+      help.default_value = value.substr(default_at + 3, value.size() - default_at - 4);
+      value.resize(default_at);
+    }
+    if (value.starts_with("[=")) {
+      help.value_optional = true;
+      value = value.substr(2, value.find("(=") - 2);
+    }
+    help.takes_value = option->semantic()->max_tokens() > 0;
+    help.value_name = value == "arg" ? DefaultValueName(help.long_name) : value;
+    described.push_back(std::move(help));
+  }
+  return described;
+}
+
+std::string FormatOptionsHelp(const std::vector<OptionHelp>& options) {
+  const std::size_t kLeftWidth = 26, kWidth = 100;
+  std::ostringstream out;
+  out << "options:\n";
+  for (const OptionHelp& option : options) {
+    std::string left = "  " + (option.short_name.empty() ? "    " : option.short_name + ", ") +
+                       "--" + option.long_name;
+    if (option.takes_value) {
+      left += option.value_optional ? " [" + option.value_name + "]" : " " + option.value_name;
+    }
+    std::string description = option.description;
+    if (!option.default_value.empty() && option.default_value != "\"\"") {
+      description += " (default " + option.default_value + ")";
+    }
+    out << left;
+    std::size_t column = left.size();
+    if (column + 2 > kLeftWidth) {
+      out << "\n";
+      column = 0;
+    }
+    // The description, word-wrapped in the right column.
+    std::istringstream words(description);
+    std::string word;
+    bool line_start = true;
+    while (words >> word) {
+      if (!line_start && column + 1 + word.size() > kWidth) {
+        out << "\n";
+        column = 0;
+        line_start = true;
+      }
+      if (line_start) {
+        out << std::string(kLeftWidth - std::min(column, kLeftWidth), ' ');
+        column = std::max(column, kLeftWidth);
+      } else {
+        out << ' ';
+        ++column;
+      }
+      out << word;
+      column += word.size();
+      line_start = false;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string ClosestName(std::string_view given, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, given.size() / 3) + 1;
+  for (const std::string& name : names) {
+    // A prefix of 3 or more characters ("--contr" for "--controller") counts as a near miss.
+    const std::size_t distance =
+        given.size() >= 3 && name.starts_with(given) ? 1 : EditDistance(given, name);
+    if (distance < best_distance) {
+      best = name;
+      best_distance = distance;
+    }
+  }
+  return best;
+}
 
 std::optional<ParsedOptions> ParseCommandOptions(
     const CommandContext& context, const char* name, const char* usage,
@@ -31,13 +170,23 @@ std::optional<ParsedOptions> ParseCommandOptions(
               parsed.values);
     if (parsed.values.count("help") > 0) {
       parsed.help = true;
-      PrintUsage(context.out, name, usage, options);
+      PrintUsage(context.out, name, usage, options, positional);
       return parsed;
     }
     po::notify(parsed.values);
   } catch (const po::error& error) {
     context.err << "sortie " << name << ": " << error.what() << "\n";
-    PrintUsage(context.err, name, usage, options);
+    if (const auto* unknown = dynamic_cast<const po::unknown_option*>(&error)) {
+      std::vector<std::string> names;
+      for (const OptionHelp& option : DescribeOptions(options, positional)) {
+        names.push_back("--" + option.long_name);
+      }
+      const std::string closest = ClosestName(unknown->get_option_name(), names);
+      if (!closest.empty()) context.err << "did you mean '" << closest << "'?\n";
+    }
+    // One line, not the whole option table (issue 17).
+    context.err << "usage: sortie " << name << " " << usage << "\n"
+                << "'sortie " << name << " --help' lists the options\n";
     return std::nullopt;
   }
   return parsed;

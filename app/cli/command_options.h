@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "app/cli/commands.h"
 #include "app/trials/engine_registry.h"
@@ -25,6 +26,28 @@ std::optional<ParsedOptions> ParseCommandOptions(
     const CommandContext& context, const char* name, const char* usage,
     boost::program_options::options_description options,
     const boost::program_options::positional_options_description& positional = {});
+
+// One option as the help, the man page and the shell completion show it (issue 17): value names
+// instead of "arg", defaults in words, positionals left out (the usage line names them).
+struct OptionHelp {
+  std::string long_name;      // "jobs"
+  std::string short_name;     // "-j", or ""
+  std::string value_name;     // "N"; "" for a switch
+  std::string default_value;  // "0", or "" for none
+  std::string description;
+  bool takes_value = false;
+  bool value_optional = false;  // `--resume [ID]`
+};
+std::vector<OptionHelp> DescribeOptions(
+    const boost::program_options::options_description& options,
+    const boost::program_options::positional_options_description& positional);
+// "options:" and one aligned, word-wrapped entry per option (100 columns).
+std::string FormatOptionsHelp(const std::vector<OptionHelp>& options);
+
+// Levenshtein distance, and the name of `names` closest to `given` (a near miss or a prefix of
+// at least 3 characters), or "" if none is close: the "did you mean" of unknown commands/options.
+std::size_t EditDistance(std::string_view a, std::string_view b);
+std::string ClosestName(std::string_view given, const std::vector<std::string>& names);
 
 // For a subcommand whose implementation has not landed yet: says so and returns kExitUsage.
 int NotBuiltYet(const CommandContext& context, const char* name, const char* issue);

@@ -191,6 +191,13 @@ int RunCommand(const CommandContext& context) {
     trials = kDefaultCampaignTrials;
   }
 
+  if (values.count("trace") && (trials >= 0 || resume)) {
+    // Issue 17: not silently ignored. Trial i of `--seed S` is `--seed S+i` alone.
+    context.err << "sortie run: --trace prints the trace of a single trial, not of a campaign; "
+                   "trace trial i of a campaign seeded S with `--seed S+i --trace` (without "
+                   "--trials), or read its transitions from the database (docs/database.md)\n";
+    return kExitUsage;
+  }
   // --resume finishes a campaign with what it was created with: its mission, world, fault
   // scenario and engine come from its record, not from this command line's defaults; an option
   // given here that differs from the record is refused, naming it (issue 17).
@@ -440,7 +447,9 @@ int RunCommand(const CommandContext& context) {
   CampaignOptions campaign_options;
   campaign_options.jobs = jobs;
   campaign_options.wall_clock = WallSeconds;
-  if (isatty(STDOUT_FILENO)) campaign_options.progress = &context.out;
+  // Progress and failures as they happen go to stderr, never into the results (issue 17).
+  campaign_options.progress = &context.err;
+  campaign_options.progress_is_terminal = isatty(STDERR_FILENO) == 1;
   campaign_options.stop_requested = &stop_requested;
   CampaignReport report;
   {

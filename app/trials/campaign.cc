@@ -55,6 +55,7 @@ struct CampaignRun {
   bool failed = false;
   CampaignReport report;
   std::size_t progress_width = 0;
+  double last_plain_line = -1e300;  // wall time of the last plain (non-terminal) progress line
 
   bool StopRequested() const {
     return options.stop_requested != nullptr && options.stop_requested->load();
@@ -92,15 +93,34 @@ struct CampaignRun {
     }
     ++report.trials_run;
     if (result.outcome == TrialOutcome::kSuccess) ++report.successes;
+    if (result.outcome != TrialOutcome::kSuccess && options.progress != nullptr) {
+      // A failure as it happens, on a line of its own (issue 17).
+      if (options.progress_is_terminal && progress_width > 0) {
+        *options.progress << '\r' << std::string(progress_width, ' ') << '\r';
+      }
+      *options.progress << "trial " << index << " (seed " << seed << "): " << result.failure_mode
+                        << (result.failure_detail.empty() ? "" : ": " + result.failure_detail)
+                        << "\n";
+      progress_width = 0;
+    }
     PrintProgressLocked();
   }
 
   void PrintProgressLocked() {
     if (options.progress == nullptr) return;
-    const double elapsed = clock() - start_time;
+    const double now = clock();
+    const double elapsed = now - start_time;
     const double rate = elapsed > 0.0 ? report.trials_run / elapsed : 0.0;
-    const std::string line = FormatProgress(report.trials_before + report.trials_run,
-                                            report.trials_total, report.successes, rate);
+    const int done = report.trials_before + report.trials_run;
+    const std::string line = FormatProgress(done, report.trials_total, report.successes, rate);
+    if (!options.progress_is_terminal) {
+      if (done < report.trials_total && now - last_plain_line < options.plain_progress_seconds) {
+        return;
+      }
+      last_plain_line = now;
+      *options.progress << line << "\n" << std::flush;
+      return;
+    }
     *options.progress << '\r' << line;
     if (line.size() < progress_width) {
       *options.progress << std::string(progress_width - line.size(), ' ');
@@ -181,7 +201,9 @@ CampaignReport RunCampaign(TrialDatabase& database, std::int64_t campaign_id,
     for (std::thread& worker : workers) worker.join();
   }
 
-  if (options.progress != nullptr) *options.progress << "\n" << std::flush;
+  if (options.progress != nullptr && options.progress_is_terminal) {
+    *options.progress << "\n" << std::flush;
+  }
   CampaignReport report = std::move(run.report);
   report.wall_seconds = clock() - run.start_time;
   if (!run.failed) {

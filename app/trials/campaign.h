@@ -37,6 +37,11 @@ struct CampaignOptions {
   // Where the progress line goes ("\r"-rewritten, a final "\n"), or nullptr for none. The caller
   // decides whether its stdout is a terminal.
   std::ostream* progress = nullptr;
+  // Whether `progress` is a terminal. If not (a pipe, a log file), a plain line is written at most
+  // every `plain_progress_seconds` of wall time, and at the end, instead of a rewritten one.
+  bool progress_is_terminal = true;
+  double plain_progress_seconds = 5.0;
+  // Failed trials are reported on `progress` as they happen: "trial 12 (seed 13): MODE: detail".
   // Monotonic wall clock in seconds, for trial wall times, the rate and the time left; must be
   // callable from any thread. Empty: std::chrono::steady_clock.
   std::function<double()> wall_clock;

@@ -14,13 +14,54 @@ namespace po = boost::program_options;
 
 namespace {
 
-void ListCampaigns(const TrialDatabase& database, std::ostream& out) {
-  out << "id  created               trials     mission  world  controller  engine\n";
+// `--list`: an aligned table (each column as wide as its widest cell), or JSON.
+void ListCampaigns(const TrialDatabase& database, bool json, std::ostream& out) {
+  const std::vector<std::string> header = {"id",    "created",    "trials", "mission",
+                                           "world", "controller", "engine", "faults"};
+  std::vector<std::vector<std::string>> rows;
+  if (json) out << "{\"campaigns\": [";
+  bool first = true;
   for (const CampaignRecord& c : database.Campaigns()) {
     const CampaignCounts counts = database.Counts(c.id);
-    out << c.id << "  " << c.created << "  " << counts.trials << "/" << c.trial_count << "  "
-        << c.mission_name << "  " << c.world << "  " << c.controller << "  " << c.engine << "\n";
+    if (json) {
+      out << (first ? "\n" : ",\n") << "  {\"id\": " << c.id
+          << ", \"created\": " << JsonString(c.created) << ", \"trials\": " << counts.trials
+          << ", \"trials_planned\": " << c.trial_count << ", \"successes\": " << counts.successes
+          << ", \"mission\": " << JsonString(c.mission_name)
+          << ", \"world\": " << JsonString(c.world)
+          << ", \"controller\": " << JsonString(c.controller)
+          << ", \"engine\": " << JsonString(c.engine)
+          << ", \"fault_scenario\": " << JsonString(c.fault_scenario_path) << "}";
+      first = false;
+      continue;
+    }
+    rows.push_back({std::to_string(c.id), c.created,
+                    std::to_string(counts.trials) + "/" + std::to_string(c.trial_count),
+                    c.mission_name, c.world, c.controller, c.engine,
+                    c.fault_scenario_path.empty() ? "none" : c.fault_scenario_path});
   }
+  if (json) {
+    out << (first ? "]}\n" : "\n]}\n");
+    return;
+  }
+  std::vector<std::size_t> widths;
+  for (const std::string& h : header) widths.push_back(h.size());
+  for (const auto& row : rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
+  }
+  const auto print = [&](const std::vector<std::string>& cells) {
+    std::string line;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      // Numbers right-aligned (id, trials), text left-aligned.
+      const std::string pad(widths[i] - cells[i].size(), ' ');
+      line += (i == 0 || i == 2) ? pad + cells[i] : cells[i] + pad;
+      if (i + 1 < cells.size()) line += "  ";
+    }
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    out << line << "\n";
+  };
+  print(header);
+  for (const auto& row : rows) print(row);
 }
 
 }  // namespace
@@ -31,7 +72,9 @@ int StatsCommand(const CommandContext& context) {
                         "trial database (positional; default ./sortie.db)")(
       "campaign", po::value<std::int64_t>(), "campaign id (default: the latest)")(
       "compare", po::value<std::int64_t>(), "a second campaign id, shown side by side")(
-      "format", po::value<std::string>()->default_value("table"), "table, json or csv")(
+      "format", po::value<std::string>()->default_value("table")->value_name("FORMAT"),
+      "table, json, csv (one row per trial) or csv-metrics (one row per metric); --list: "
+      "table or json")(
       "plots", po::value<std::string>(),
       "directory for figure_6_10_tracking_errors.svg and figure_6_11_pick_times.svg")(
       "force", "overwrite figure files in DIR even if sortie did not write them")(
@@ -40,8 +83,8 @@ int StatsCommand(const CommandContext& context) {
   positional.add("database", 1);
   const auto parsed = ParseCommandOptions(
       context, "stats",
-      "[DB] [--campaign ID] [--compare ID2] [--format table|json|csv] [--plots DIR] [--list]",
-      options, positional);
+      "[DB] [--campaign ID] [--compare ID] [--format FORMAT] [--plots DIR] [--list]", options,
+      positional);
   if (!parsed) return kExitUsage;
   if (parsed->help) return kExitOk;
   const po::variables_map& values = parsed->values;
@@ -52,9 +95,11 @@ int StatsCommand(const CommandContext& context) {
     format = StatisticsFormat::kJson;
   } else if (format_name == "csv") {
     format = StatisticsFormat::kCsv;
+  } else if (format_name == "csv-metrics") {
+    format = StatisticsFormat::kCsvMetrics;
   } else if (format_name != "table") {
     context.err << "sortie stats: unknown format '" << format_name
-                << "' (expected table, json or csv)\n";
+                << "' (expected table, json, csv or csv-metrics)\n";
     return kExitUsage;
   }
 
@@ -63,7 +108,7 @@ int StatsCommand(const CommandContext& context) {
     open.mode = TrialDatabase::Mode::kReadOnly;
     const TrialDatabase database(values["database"].as<std::string>(), open);
     if (values.count("list") > 0) {
-      ListCampaigns(database, context.out);
+      ListCampaigns(database, format == StatisticsFormat::kJson, context.out);
       return kExitOk;
     }
     std::int64_t campaign_id = 0;
@@ -80,7 +125,14 @@ int StatsCommand(const CommandContext& context) {
     if (values.count("compare") > 0) {
       statistics.push_back(ComputeStatistics(database, values["compare"].as<std::int64_t>()));
     }
-    WriteStatistics(context.out, statistics, format);
+    if (format == StatisticsFormat::kCsv) {
+      WriteTrialCsv(context.out, database, statistics);
+    } else {
+      WriteStatistics(context.out, statistics, format);
+    }
+    for (const std::string& warning : StatisticsWarnings(statistics)) {
+      context.err << "sortie stats: warning: " << warning << "\n";
+    }
 
     if (values.count("plots") > 0) {
       // One directory level is created (its parent must exist), never a tree (issue 17).

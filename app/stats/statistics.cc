@@ -1,5 +1,8 @@
 #include "app/stats/statistics.h"
 
+#include <boost/math/distributions/beta.hpp>
+#include <boost/math/distributions/normal.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +13,7 @@
 #include <set>
 
 #include "app/stats/svg_plot.h"
+#include "base/check.h"
 
 namespace sortie::app {
 
@@ -121,9 +125,20 @@ void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campai
   add("Pick success rate", [](const CampaignStatistics& s) {
     return Ratio(s.counts.packages_picked, s.counts.packages_total, s.pick_success_rate);
   });
+  const auto percent = [](const std::optional<ConfidenceInterval>& i) {
+    return i ? "[" + Format("%.1f", i->low * 100.0) + ", " + Format("%.1f", i->high * 100.0) + "]%"
+             : std::string("-");
+  };
+  add("  95% Wilson", [&](const CampaignStatistics& s) { return percent(s.pick_success_wilson); });
+  add("  95% Clopper-Pearson",
+      [&](const CampaignStatistics& s) { return percent(s.pick_success_clopper_pearson); });
   add("Overall success rate", [](const CampaignStatistics& s) {
     return Ratio(s.counts.successes, s.counts.trials, s.overall_success_rate);
   });
+  add("  95% Wilson",
+      [&](const CampaignStatistics& s) { return percent(s.overall_success_wilson); });
+  add("  95% Clopper-Pearson",
+      [&](const CampaignStatistics& s) { return percent(s.overall_success_clopper_pearson); });
   const auto seconds = [](const std::optional<SummaryStatistics>& t, double SummaryStatistics::*f) {
     return t ? Format("%.1f s", (*t).*f) : std::string("-");
   };
@@ -199,6 +214,14 @@ std::string JsonSummary(const std::optional<SummaryStatistics>& s) {
          ", \"mean\": " + JsonNumber(s->mean) + ", \"max\": " + JsonNumber(s->max) + "}";
 }
 
+std::string JsonIntervals(const std::optional<ConfidenceInterval>& wilson,
+                          const std::optional<ConfidenceInterval>& clopper_pearson) {
+  if (!wilson || !clopper_pearson) return "null";
+  return "{\"wilson\": [" + JsonNumber(wilson->low) + ", " + JsonNumber(wilson->high) +
+         "], \"clopper_pearson\": [" + JsonNumber(clopper_pearson->low) + ", " +
+         JsonNumber(clopper_pearson->high) + "]}";
+}
+
 void WriteJson(std::ostream& out, const std::vector<CampaignStatistics>& campaigns) {
   out << "{\"campaigns\": [";
   for (std::size_t i = 0; i < campaigns.size(); ++i) {
@@ -213,10 +236,14 @@ void WriteJson(std::ostream& out, const std::vector<CampaignStatistics>& campaig
         << ", \"trials_planned\": " << c.trial_count << ",\n   \"trials\": " << s.counts.trials
         << ", \"successes\": " << s.counts.successes
         << ", \"overall_success_rate\": " << JsonOptional(s.overall_success_rate)
+        << ", \"overall_success_ci95\": "
+        << JsonIntervals(s.overall_success_wilson, s.overall_success_clopper_pearson)
         << ", \"packages_total\": " << s.counts.packages_total
         << ", \"packages_picked\": " << s.counts.packages_picked
         << ", \"packages_placed\": " << s.counts.packages_placed
         << ", \"pick_success_rate\": " << JsonOptional(s.pick_success_rate)
+        << ", \"pick_success_ci95\": "
+        << JsonIntervals(s.pick_success_wilson, s.pick_success_clopper_pearson)
         << ",\n   \"pick_time_s\": " << JsonSummary(s.pick_time)
         << ", \"total_time_s\": " << JsonSummary(s.total_time)
         << ",\n   \"tracked_trials\": " << s.tracked_trials << ", \"mean_absolute_error\": {";
@@ -268,12 +295,33 @@ void WriteCsv(std::ostream& out, const std::vector<CampaignStatistics>& campaign
       [](const CampaignStatistics& s) { return std::to_string(s.counts.successes); });
   row("overall_success_rate", "",
       [&](const CampaignStatistics& s) { return optional(s.overall_success_rate); });
+  const auto bound = [](const std::optional<ConfidenceInterval>& i, bool high) {
+    return i ? JsonNumber(high ? i->high : i->low) : std::string();
+  };
+  for (const bool high : {false, true}) {
+    row(std::string("overall_success_wilson95_") + (high ? "high" : "low"), "",
+        [&](const CampaignStatistics& s) { return bound(s.overall_success_wilson, high); });
+  }
+  for (const bool high : {false, true}) {
+    row(std::string("overall_success_clopper_pearson95_") + (high ? "high" : "low"), "",
+        [&](const CampaignStatistics& s) {
+          return bound(s.overall_success_clopper_pearson, high);
+        });
+  }
   row("packages_total", "",
       [](const CampaignStatistics& s) { return std::to_string(s.counts.packages_total); });
   row("packages_picked", "",
       [](const CampaignStatistics& s) { return std::to_string(s.counts.packages_picked); });
   row("pick_success_rate", "",
       [&](const CampaignStatistics& s) { return optional(s.pick_success_rate); });
+  for (const bool high : {false, true}) {
+    row(std::string("pick_success_wilson95_") + (high ? "high" : "low"), "",
+        [&](const CampaignStatistics& s) { return bound(s.pick_success_wilson, high); });
+  }
+  for (const bool high : {false, true}) {
+    row(std::string("pick_success_clopper_pearson95_") + (high ? "high" : "low"), "",
+        [&](const CampaignStatistics& s) { return bound(s.pick_success_clopper_pearson, high); });
+  }
   for (const auto& [name, field] :
        {std::pair{"min", &SummaryStatistics::min}, std::pair{"mean", &SummaryStatistics::mean},
         std::pair{"max", &SummaryStatistics::max}}) {
@@ -357,9 +405,14 @@ CampaignStatistics ComputeStatistics(const TrialDatabase& database, std::int64_t
   s.counts = database.Counts(campaign_id);
   if (s.counts.packages_total > 0) {
     s.pick_success_rate = static_cast<double>(s.counts.packages_picked) / s.counts.packages_total;
+    s.pick_success_wilson = WilsonInterval(s.counts.packages_picked, s.counts.packages_total);
+    s.pick_success_clopper_pearson =
+        ClopperPearsonInterval(s.counts.packages_picked, s.counts.packages_total);
   }
   if (s.counts.trials > 0) {
     s.overall_success_rate = static_cast<double>(s.counts.successes) / s.counts.trials;
+    s.overall_success_wilson = WilsonInterval(s.counts.successes, s.counts.trials);
+    s.overall_success_clopper_pearson = ClopperPearsonInterval(s.counts.successes, s.counts.trials);
   }
   for (const PickRecord& pick : database.Picks(campaign_id)) {
     if (pick.pick_time) s.pick_times.push_back(*pick.pick_time);
@@ -397,8 +450,99 @@ void WriteStatistics(std::ostream& out, const std::vector<CampaignStatistics>& c
       WriteJson(out, campaigns);
       return;
     case StatisticsFormat::kCsv:
+    case StatisticsFormat::kCsvMetrics:
       WriteCsv(out, campaigns);
       return;
+  }
+}
+
+ConfidenceInterval WilsonInterval(int successes, int trials, double level) {
+  SORTIE_CHECK(trials > 0 && successes >= 0 && successes <= trials, "a proportion k/n, 0<=k<=n");
+  const double z =
+      boost::math::quantile(boost::math::normal_distribution<double>(), 1.0 - (1.0 - level) / 2.0);
+  const double n = trials, p = successes / n, z2 = z * z;
+  const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+  const double half = z / (1.0 + z2 / n) * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+ConfidenceInterval ClopperPearsonInterval(int successes, int trials, double level) {
+  SORTIE_CHECK(trials > 0 && successes >= 0 && successes <= trials, "a proportion k/n, 0<=k<=n");
+  const double alpha = 1.0 - level, k = successes, n = trials;
+  const double low = successes == 0
+                         ? 0.0
+                         : boost::math::quantile(
+                               boost::math::beta_distribution<double>(k, n - k + 1), alpha / 2.0);
+  const double high =
+      successes == trials
+          ? 1.0
+          : boost::math::quantile(boost::math::beta_distribution<double>(k + 1, n - k),
+                                  1.0 - alpha / 2.0);
+  return {low, high};
+}
+
+std::vector<std::string> StatisticsWarnings(const std::vector<CampaignStatistics>& campaigns) {
+  std::vector<std::string> warnings;
+  for (const CampaignStatistics& s : campaigns) {
+    if (s.tracked_trials > 0 && s.tracked_trials < kFewTrialsForBootstrap) {
+      warnings.push_back("campaign " + std::to_string(s.campaign.id) + ": the bootstrap " +
+                         "intervals of the tracking errors rest on " +
+                         std::to_string(s.tracked_trials) + " trial" +
+                         (s.tracked_trials == 1 ? "" : "s") + "; take them as rough (" +
+                         std::to_string(kFewTrialsForBootstrap) + " or more are needed)");
+    }
+  }
+  for (std::size_t i = 1; i < campaigns.size(); ++i) {
+    const CampaignRecord& a = campaigns[0].campaign;
+    const CampaignRecord& b = campaigns[i].campaign;
+    const auto differs = [&](const char* what, bool same, const std::string& x,
+                             const std::string& y) {
+      if (same) return;
+      warnings.push_back("campaigns " + std::to_string(a.id) + " and " + std::to_string(b.id) +
+                         " differ in their " + what + " ('" + x + "' and '" + y +
+                         "'): the comparison is not of the controller or engine alone");
+    };
+    const auto file = [](const std::string& path, const std::string& hash) {
+      return (path.empty() ? std::string("none") : path) +
+             (hash.empty() ? "" : ", sha256 " + hash.substr(0, 12));
+    };
+    differs("mission", a.mission_hash == b.mission_hash, file(a.mission_path, a.mission_hash),
+            file(b.mission_path, b.mission_hash));
+    differs("world", a.world == b.world, a.world, b.world);
+    differs("fault scenario", a.fault_scenario_hash == b.fault_scenario_hash,
+            file(a.fault_scenario_path, a.fault_scenario_hash),
+            file(b.fault_scenario_path, b.fault_scenario_hash));
+  }
+  return warnings;
+}
+
+void WriteTrialCsv(std::ostream& out, const TrialDatabase& database,
+                   const std::vector<CampaignStatistics>& campaigns) {
+  out << "campaign,trial,seed,outcome,failure_mode,packages_placed,packages_total,"
+         "packages_picked,sim_time_s,wall_time_s,mae_x_m,mae_y_m,mae_z_m,mae_yaw_rad,mae_vx_m_s,"
+         "mae_vy_m_s,mae_vz_m_s,rms_position_m\n";
+  for (const CampaignStatistics& s : campaigns) {
+    for (const int index : database.FinishedTrials(s.campaign.id)) {
+      const std::optional<StoredTrial> stored = database.ReadTrial(s.campaign.id, index);
+      if (!stored) continue;
+      const TrialResult& r = stored->result;
+      const int picked = static_cast<int>(std::count_if(
+          r.picks.begin(), r.picks.end(), [](const PickRecord& p) { return p.pick_time; }));
+      out << s.campaign.id << "," << index << "," << stored->seed << ","
+          << (r.outcome == TrialOutcome::kSuccess ? "success" : "failure") << ","
+          << CsvField(r.failure_mode) << "," << r.packages_placed << "," << r.packages_total << ","
+          << picked << "," << JsonNumber(r.sim_time) << "," << JsonNumber(r.wall_time);
+      if (r.tracking) {
+        const TrackingMetrics& m = *r.tracking;
+        for (const double v :
+             {m.mae_x, m.mae_y, m.mae_z, m.mae_yaw, m.mae_vx, m.mae_vy, m.mae_vz, m.rms_position}) {
+          out << "," << JsonNumber(v);
+        }
+      } else {
+        out << ",,,,,,,,";
+      }
+      out << "\n";
+    }
   }
 }
 

@@ -57,7 +57,14 @@ struct CampaignStatistics {
   std::vector<AxisError> errors;                // x, y, z, yaw, vx, vy, vz; empty if untracked
   std::optional<double> rms_position;           // m, mean over trials
   std::vector<FailureModeCount> failure_modes;  // Table 6.4, most frequent first
+  // 95 % intervals of the two success rates (issue 17); empty with the rate.
+  std::optional<ConfidenceInterval> pick_success_wilson, pick_success_clopper_pearson;
+  std::optional<ConfidenceInterval> overall_success_wilson, overall_success_clopper_pearson;
 };
+
+// Fewer tracked trials than this make the bootstrap intervals of Figure 6.10 unreliable: `stats`
+// warns.
+inline constexpr int kFewTrialsForBootstrap = 10;
 
 struct StatisticsOptions {
   int bootstrap_resamples = 2000;
@@ -75,10 +82,29 @@ std::optional<SummaryStatistics> Summarise(const std::vector<double>& values);
 ConfidenceInterval BootstrapMeanInterval(const std::vector<double>& samples, int resamples,
                                          std::uint64_t seed, double level = 0.95);
 
-enum class StatisticsFormat { kTable, kJson, kCsv };
+// Intervals of a binomial proportion `successes`/`trials` (0 <= successes <= trials, trials > 0)
+// at `level`, computed with Boost.Math: Wilson's score interval (z the normal quantile), and the
+// Clopper-Pearson "exact" interval from beta quantiles (0 and 1 at the ends k = 0 and k = n).
+ConfidenceInterval WilsonInterval(int successes, int trials, double level = 0.95);
+ConfidenceInterval ClopperPearsonInterval(int successes, int trials, double level = 0.95);
+
+// Warnings about what the statistics cannot carry (issue 17): bootstrap intervals over fewer
+// than kFewTrialsForBootstrap trials, and campaigns compared side by side that differ in their
+// mission, world or fault scenario. One sentence each, without a prefix.
+std::vector<std::string> StatisticsWarnings(const std::vector<CampaignStatistics>& campaigns);
+
+// kCsv: one row per trial (campaign, trial, seed, outcome, failure mode, packages, times, the
+// trial's tracking errors), read from `database`. kCsvMetrics: one row per metric, a column per
+// campaign (the summary's numbers).
+enum class StatisticsFormat { kTable, kJson, kCsv, kCsvMetrics };
+
+// One row per trial of each campaign, in campaign then trial order; SI units.
+void WriteTrialCsv(std::ostream& out, const TrialDatabase& database,
+                   const std::vector<CampaignStatistics>& campaigns);
 
 // Writes the statistics of one campaign, or of several side by side (a column each).
 // Table: lengths in cm and times in s as in the thesis; JSON and CSV: SI units (m, s, rad).
+// kCsv is written by WriteTrialCsv, which needs the database; here it is kCsvMetrics.
 void WriteStatistics(std::ostream& out, const std::vector<CampaignStatistics>& campaigns,
                      StatisticsFormat format);
 

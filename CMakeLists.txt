@@ -35,3 +35,21 @@ if(SORTIE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Installation (issue 17): the binary, its man page generated from its own help, the bash
+# completion (which asks the binary for its options) and the shipped missions, which the binary
+# finds under PREFIX/share/sortie (app/cli/run_support.cc, ShippedPath).
+include(GNUInstallDirs)
+add_custom_command(
+  OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/sortie.1"
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/scripts/make_man.sh" "$<TARGET_FILE:sortie>"
+          "${CMAKE_CURRENT_BINARY_DIR}/sortie.1"
+  DEPENDS sortie "${CMAKE_CURRENT_SOURCE_DIR}/scripts/make_man.sh"
+  COMMENT "Generating the man page sortie.1 from sortie's help"
+  VERBATIM)
+add_custom_target(sortie_man ALL DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/sortie.1")
+install(TARGETS sortie RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/sortie.1" DESTINATION "${CMAKE_INSTALL_MANDIR}/man1")
+install(FILES scripts/sortie-completion.bash
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/bash-completion/completions" RENAME sortie)
+install(DIRECTORY missions/ DESTINATION "${CMAKE_INSTALL_DATADIR}/sortie/missions")

@@ -9,6 +9,10 @@
 #   2. clang, UBSan with float-cast-overflow (build-clang/): the dsl, controllers and world suites.
 #   3. The libFuzzer harnesses of tests/fuzz (clang, ASan + UBSan), SORTIE_FUZZ_SECONDS each
 #      (default 60), all three at once.
+#   fast (CI's stage, .ci/run): GCC, ASan + UBSan + float-cast-overflow (build-asan-fast/): the
+#      base and dsl suites only (the checker, lexer, parser, interpreter and their robustness
+#      corpus), then mission_fuzz under libFuzzer for SORTIE_FUZZ_SECONDS (clang). The full stages
+#      above did not fit CI's 45 min on two cores (see .ci/run).
 # Prints each stage's wall time. SORTIE_JOBS (default: nproc) sets build and test parallelism;
 # SORTIE_SANITIZE_STAGES (default "asan clang fuzz") picks stages.
 set -euo pipefail
@@ -43,6 +47,34 @@ configure() {  # configure DIR ARGS...
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DSORTIE_BUILD_BENCHMARKS=OFF \
     "$@" > "$scratch/configure.log" || { cat "$scratch/configure.log"; return 1; }
 }
+
+if wants fast; then
+  begin "fast: gcc asan+ubsan build (base, dsl)"
+  configure build-asan-fast -DCMAKE_CXX_COMPILER=g++ \
+    -DSORTIE_SANITIZE=address,undefined,float-cast-overflow
+  cmake --build build-asan-fast -j "$jobs" --target base_tests dsl_tests
+  end "fast: gcc asan+ubsan build (base, dsl)"
+  begin "fast: gcc asan+ubsan tests (base, dsl)"
+  build-asan-fast/tests/base_tests --gtest_brief=1
+  build-asan-fast/tests/dsl_tests --gtest_brief=1
+  end "fast: gcc asan+ubsan tests (base, dsl)"
+  begin "fast: libFuzzer build (mission_fuzz)"
+  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=OFF
+  cmake --build build-fuzz -j "$jobs" --target mission_fuzz
+  end "fast: libFuzzer build (mission_fuzz)"
+  begin "fast: mission_fuzz ${fuzz_seconds} s"
+  mkdir -p "$scratch/mission_fuzz" build-fuzz/artifacts
+  if ! build-fuzz/tests/fuzz/mission_fuzz -dict="$root/tests/fuzz/mission.dict" \
+      -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+      -print_final_stats=1 -artifact_prefix="$root/build-fuzz/artifacts/mission_fuzz-" \
+      "$scratch/mission_fuzz" "$root/tests/fuzz/corpus" > "$scratch/mission_fuzz.log" 2>&1; then
+    echo "sanitize: mission_fuzz found a failure (input in build-fuzz/artifacts/):" >&2
+    tail -60 "$scratch/mission_fuzz.log" >&2
+    exit 1
+  fi
+  echo "sanitize: mission_fuzz: $(grep -m1 'stat::number_of_executed_units' "$scratch/mission_fuzz.log" || true)"
+  end "fast: mission_fuzz ${fuzz_seconds} s"
+fi
 
 if wants asan; then
   begin "gcc asan+ubsan: build"

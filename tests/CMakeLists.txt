@@ -41,6 +41,9 @@ add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
 add_test(NAME CliFiles.DbPathsForeignFilesOutputsAndConcurrentResumes
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/file_safety_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+add_test(NAME CliUsage.HelpDidYouMeanProgressListsCsvIntervalsManAndCompletion
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_usage_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}/sortie.1")
 
 sortie_test(layering_tests SOURCES layering/layering_test.cc layering/include_rules.cc DEPS)
 

@@ -7,6 +7,7 @@
 #include "app/behaviours/behaviour_registry.h"
 #include "app/behaviours/robot_vocabulary.h"
 #include "app/cli/command_options.h"
+#include "app/trials/trial_database.h"  // JsonString
 #include "dsl/diagnostics.h"
 #include "dsl/dot_export.h"
 
@@ -28,11 +29,56 @@ const char* KindLabel(dsl::BehaviourKind kind) {
   return "";
 }
 
-int ListBehaviours(const CommandContext& context, const std::string& robot) {
+// `--list-behaviours --format json` (issue 17): the same facts as the text listing.
+void ListBehavioursJson(const CommandContext& context, const dsl::Vocabulary& vocabulary,
+                        const std::string& robot) {
+  context.out << "{\"robot\": " << JsonString(robot) << ", \"behaviours\": [";
+  bool first = true;
+  for (const dsl::BehaviourSignature& signature : vocabulary.All()) {
+    context.out << (first ? "\n" : ",\n") << "  {\"name\": " << JsonString(signature.name)
+                << ", \"kind\": " << JsonString(KindLabel(signature.kind))
+                << ", \"summary\": " << JsonString(signature.summary) << ", \"parameters\": [";
+    first = false;
+    const BehaviourDefinition* definition = RobotBehaviours().Find(signature.name);
+    for (std::size_t i = 0; i < signature.parameters.size(); ++i) {
+      const dsl::Parameter& parameter = signature.parameters[i];
+      context.out << (i > 0 ? ", " : "") << "{\"name\": " << JsonString(parameter.name);
+      if (definition != nullptr) {
+        for (const ParameterSpec& spec : definition->parameters) {
+          if (spec.name != parameter.name) continue;
+          context.out << ", \"type\": "
+                      << JsonString(spec.type == dsl::ValueType::kNumber
+                                        ? dsl::DimensionPhrase(spec.dimension)
+                                        : dsl::TypePhrase(spec.type))
+                      << ", \"description\": " << JsonString(spec.description);
+        }
+      }
+      if (!parameter.choices.empty()) {
+        context.out << ", \"choices\": [";
+        for (std::size_t c = 0; c < parameter.choices.size(); ++c) {
+          context.out << (c > 0 ? ", " : "") << JsonString(parameter.choices[c]);
+        }
+        context.out << "]";
+      }
+      if (parameter.default_value) {
+        context.out << ", \"default\": " << JsonString(dsl::FormatValue(*parameter.default_value));
+      }
+      context.out << "}";
+    }
+    context.out << "]}";
+  }
+  context.out << "\n]}\n";
+}
+
+int ListBehaviours(const CommandContext& context, const std::string& robot, bool json) {
   const auto vocabulary = RobotVocabulary(robot.empty() ? kDefaultRobot : robot);
   if (!vocabulary) {
     context.err << "sortie check: unknown robot '" << robot << "'\n";
     return kExitUsage;
+  }
+  if (json) {
+    ListBehavioursJson(context, *vocabulary, robot.empty() ? kDefaultRobot : robot);
+    return kExitOk;
   }
   for (const dsl::BehaviourSignature& signature : vocabulary->All()) {
     context.out << KindLabel(signature.kind) << "\t" << signature.name << "(";
@@ -82,7 +128,8 @@ int CheckCommand(const CommandContext& context) {
     context.err << "sortie check: --format must be text or json, not '" << format << "'\n";
     return kExitUsage;
   }
-  if (parsed->values.count("list-behaviours") > 0) return ListBehaviours(context, robot);
+  if (parsed->values.count("list-behaviours") > 0)
+    return ListBehaviours(context, robot, format == "json");
   if (parsed->values.count("file") == 0) {
     context.err << "sortie check: no mission file given\nusage: sortie check [OPTIONS] FILE...\n";
     return kExitUsage;

@@ -47,6 +47,7 @@ std::string ShippedPath(const std::string& relative) {
   if (!exe.empty()) {
     roots.push_back(exe.parent_path());
     roots.push_back(exe);
+    roots.push_back(exe.parent_path() / "share" / "sortie");  // installed: PREFIX/bin/sortie
   }
   roots.emplace_back(".");
   for (const fs::path& root : roots) {

@@ -964,9 +964,20 @@ std::string HostName() {
   return name;
 }
 
+// State (field 3 of /proc/PID/stat): 'Z' (zombie) and 'X' (dead) are gone though kill() finds
+// them. ' ' where /proc cannot tell.
+char ProcessState(long pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const std::size_t paren = text.rfind(')');
+  return paren != std::string::npos && paren + 2 < text.size() ? text[paren + 2] : ' ';
+}
+
 bool ProcessAlive(long pid, const std::string& start_time) {
   if (pid <= 0) return false;
   if (kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) return false;
+  const char state = ProcessState(pid);
+  if (state == 'Z' || state == 'X') return false;
   return start_time.empty() || ProcessStartTime(pid).empty() || ProcessStartTime(pid) == start_time;
 }
 

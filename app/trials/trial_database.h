@@ -63,7 +63,7 @@ struct CampaignSpec {
   std::string fault_scenario_text;  // stored in full (small) and hashed
   std::uint64_t seed = 0;           // trial i runs with TrialSeed(seed, i)
   int trial_count = 0;
-  std::string engine;          // "interpreter" or "msm"
+  std::string engine;          // "interp" or "msm"
   std::string controller;      // e.g. "acceleration", "mpc"
   std::string sortie_version;  // "" = this build's version
   std::string notes;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "app/cli/commands.h"
@@ -314,6 +315,89 @@ TEST(StatsCommand, BadInputExitsTwoAndTouchesNothing) {
   r = RunCli({"stats", empty.string()});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("no campaigns yet"), std::string::npos) << r.err;
+}
+
+// Issue 17: intervals of the success rates, checked against closed forms (k = 0 and k = n) and
+// the textbook 5/10 values.
+TEST(Statistics, SuccessRateIntervalsMatchClosedFormsAndTextbookValues) {
+  const double z2 = 1.959963984540054 * 1.959963984540054;
+  EXPECT_EQ(WilsonInterval(0, 10).low, 0.0);
+  EXPECT_NEAR(WilsonInterval(0, 10).high, z2 / (10.0 + z2), 1e-12);
+  EXPECT_NEAR(WilsonInterval(10, 10).low, 10.0 / (10.0 + z2), 1e-12);
+  EXPECT_EQ(ClopperPearsonInterval(0, 10).low, 0.0);
+  EXPECT_NEAR(ClopperPearsonInterval(0, 10).high, 1.0 - std::pow(0.025, 0.1), 1e-12);
+  EXPECT_NEAR(ClopperPearsonInterval(10, 10).low, std::pow(0.025, 0.1), 1e-12);
+  EXPECT_EQ(ClopperPearsonInterval(10, 10).high, 1.0);
+  EXPECT_NEAR(WilsonInterval(5, 10).low, 0.2366, 5e-5);
+  EXPECT_NEAR(WilsonInterval(5, 10).high, 0.7634, 5e-5);
+  EXPECT_NEAR(ClopperPearsonInterval(5, 10).low, 0.1871, 5e-5);
+  EXPECT_NEAR(ClopperPearsonInterval(5, 10).high, 0.8129, 5e-5);
+  // The exact interval is the wider one; both hold the estimate (Table 6.3's 85/101).
+  const ConfidenceInterval wilson = WilsonInterval(85, 101);
+  const ConfidenceInterval exact = ClopperPearsonInterval(85, 101);
+  EXPECT_LT(exact.low, wilson.low);
+  EXPECT_GT(exact.high, wilson.high);
+  EXPECT_LT(wilson.low, 85.0 / 101.0);
+  EXPECT_GT(wilson.high, 85.0 / 101.0);
+}
+
+TEST(Statistics, CampaignsCarryTheirSuccessIntervalsInEveryFormat) {
+  TempDirectory dir("intervals");
+  const auto path = dir / "sortie.db";
+  BuildKnownDatabase(path);
+  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const CampaignStatistics one = ComputeStatistics(database, 1);
+  ASSERT_TRUE(one.overall_success_wilson && one.overall_success_clopper_pearson);
+  EXPECT_EQ(*one.overall_success_wilson, WilsonInterval(2, 5));
+  EXPECT_EQ(*one.pick_success_clopper_pearson, ClopperPearsonInterval(3, 5));
+  std::ostringstream json, table, csv;
+  WriteStatistics(json, {one}, StatisticsFormat::kJson);
+  WriteStatistics(table, {one}, StatisticsFormat::kTable);
+  WriteStatistics(csv, {one}, StatisticsFormat::kCsvMetrics);
+  EXPECT_NE(json.str().find("\"overall_success_ci95\": {\"wilson\": [" +
+                            JsonNumber(WilsonInterval(2, 5).low)),
+            std::string::npos)
+      << json.str();
+  EXPECT_NE(table.str().find("95% Clopper-Pearson"), std::string::npos) << table.str();
+  EXPECT_NE(csv.str().find("overall_success_wilson95_high,," +
+                           JsonNumber(WilsonInterval(2, 5).high) + "\n"),
+            std::string::npos)
+      << csv.str();
+}
+
+TEST(Statistics, WarnsOnFewTrialBootstrapsAndOnComparingDifferentFaults) {
+  TempDirectory dir("warnings");
+  const auto path = dir / "sortie.db";
+  BuildKnownDatabase(path);
+  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  std::vector<CampaignStatistics> both = {ComputeStatistics(database, 1),
+                                          ComputeStatistics(database, 2)};
+  std::vector<std::string> warnings = StatisticsWarnings(both);
+  ASSERT_EQ(warnings.size(), 2u);  // 4 and 1 tracked trials; same mission, world and faults
+  EXPECT_NE(warnings[0].find("rest on 4 trials"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[1].find("rest on 1 trial;"), std::string::npos) << warnings[1];
+  both[1].campaign.fault_scenario_path = "camera_stops.toml";
+  both[1].campaign.fault_scenario_hash = Sha256Hex("camera");
+  warnings = StatisticsWarnings(both);
+  ASSERT_EQ(warnings.size(), 3u);
+  EXPECT_NE(warnings[2].find("campaigns 1 and 2 differ in their fault scenario"), std::string::npos)
+      << warnings[2];
+}
+
+TEST(Statistics, TrialCsvHasOneRowPerTrial) {
+  TempDirectory dir("trial_csv");
+  const auto path = dir / "sortie.db";
+  BuildKnownDatabase(path);
+  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  std::ostringstream csv;
+  WriteTrialCsv(csv, database, {ComputeStatistics(database, 1)});
+  const std::string text = csv.str();
+  EXPECT_EQ(CountOf(text, "\n"), 1 + 5) << text;
+  EXPECT_EQ(text.rfind("campaign,trial,seed,outcome,failure_mode,", 0), 0u) << text;
+  EXPECT_NE(text.find("\n1,2,1002,failure,gripper_failed_to_hold,0,1,1,30.0,2.0,0.03,0.02,"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\n1,0,1000,success,,1,1,1,40.0,2.0,0.01,"), std::string::npos) << text;
 }
 
 }  // namespace

@@ -44,8 +44,9 @@ std::vector<OptionHelp> DescribeOptions(
 // "options:" and one aligned, word-wrapped entry per option (100 columns).
 std::string FormatOptionsHelp(const std::vector<OptionHelp>& options);
 
-// Levenshtein distance, and the name of `names` closest to `given` (a near miss or a prefix of
-// at least 3 characters), or "" if none is close: the "did you mean" of unknown commands/options.
+// Edit distance (adjacent transpositions count one), and the name of `names` closest to `given` (a
+// near miss or a prefix of at least 3 characters), or "" if none is close: the "did you mean" of
+// unknown commands/options.
 std::size_t EditDistance(std::string_view a, std::string_view b);
 std::string ClosestName(std::string_view given, const std::vector<std::string>& names);
 

@@ -57,7 +57,10 @@ TEST(GraphCommand, WritesDotFile) {
   std::filesystem::remove(path);
   const CommandRun run = Graph({Mission("uav_basic.mission"), "-o", path.string()});
   ASSERT_EQ(run.code, kExitOk) << run.err;
-  EXPECT_EQ(ReadAll(path).rfind("digraph \"uav_basic\" {", 0), 0u);
+  // The first line marks the file as sortie's (issue 17: only such files are overwritten).
+  const std::string text = ReadAll(path);
+  EXPECT_EQ(text.rfind("// Drawn by `sortie graph` from ", 0), 0u) << text.substr(0, 80);
+  EXPECT_EQ(text.find("digraph \"uav_basic\" {"), text.find('\n') + 1);
 }
 
 TEST(GraphCommand, RendersSvgThroughGraphviz) {

@@ -277,8 +277,14 @@ TEST(StatsCommand, ListsCampaigns) {
   BuildKnownDatabase(path);
   const CliResult r = RunCli({"stats", path.string(), "--list"});
   EXPECT_EQ(r.code, kExitOk);
-  EXPECT_NE(r.out.find("\n1  "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("5/5  pick_place  worlds/warehouse.toml  acceleration"), std::string::npos)
+  // Aligned columns (issue 17): ids and counts right-aligned under their headers.
+  EXPECT_EQ(r.out.rfind("id  created               trials  mission     world", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("\n 1  "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("   5/5  pick_place  worlds/warehouse.toml  acceleration  "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("   2/2  pick_place  worlds/warehouse.toml  mpc           "),
+            std::string::npos)
       << r.out;
 }
 

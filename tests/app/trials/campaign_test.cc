@@ -253,8 +253,53 @@ TEST(Campaign, WritesTheProgressLineToTheGivenStreamWithAWallClock) {
   EXPECT_EQ(text.back(), '\n');
   const std::string last = text.substr(text.rfind('\r') + 1);
   EXPECT_EQ(last.rfind("4/4 trials  " + std::to_string(report.successes) + " ok", 0), 0u) << last;
-  EXPECT_EQ(std::count(text.begin(), text.end(), '\r'), 5);  // the start and after each trial
+  // The start and after each trial, plus a clearing "\r...\r" before each failure's own line.
+  const int failures = 4 - report.successes;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\r'), 5 + 2 * failures);
+  int failure_lines = 0;
+  for (std::size_t at = text.find("): "); at != std::string::npos; at = text.find("): ", at + 1)) {
+    ++failure_lines;
+  }
+  EXPECT_EQ(failure_lines, failures) << text;
   EXPECT_EQ(Sql(path, "SELECT group_concat(wall_time) FROM trials"), "1.0,1.0,1.0,1.0\n");
+}
+
+// Issue 17: to a pipe or a log, plain lines (no "\r") at most every plain_progress_seconds, the
+// last one always, and each failed trial on its own line as it happens.
+TEST(Campaign, WritesPlainProgressLinesAndFailuresWhenNotATerminal) {
+  TempDirectory dir("plain_progress");
+  const auto path = dir / "sortie.db";
+  const std::int64_t id = NewCampaign(path, 6, 0);
+  TrialDatabase database(path);
+  std::ostringstream progress;
+  double now = 0.0;
+  CampaignOptions options;
+  options.progress = &progress;
+  options.progress_is_terminal = false;
+  options.plain_progress_seconds = 5.0;
+  options.wall_clock = [&now] { return now += 1.0; };
+  const CampaignReport report = RunCampaign(database, id, FakeTrialForTests{}, options);
+  const std::string text = progress.str();
+  EXPECT_EQ(text.find('\r'), std::string::npos) << text;
+  std::istringstream lines(text);
+  std::string line;
+  int progress_lines = 0, failure_lines = 0;
+  std::string last;
+  while (std::getline(lines, line)) {
+    if (line.find(" trials  ") != std::string::npos) {
+      ++progress_lines;
+      last = line;
+    } else {
+      EXPECT_EQ(line.rfind("trial ", 0), 0u) << line;
+      ++failure_lines;
+    }
+  }
+  EXPECT_EQ(failure_lines, 6 - report.successes) << text;
+  EXPECT_GT(failure_lines, 0) << "seeds 0..5 include a failure: " << text;
+  // Three clock readings per trial: fewer lines than trials, but the first and the last.
+  EXPECT_GE(progress_lines, 2) << text;
+  EXPECT_LT(progress_lines, 6) << text;
+  EXPECT_EQ(last.rfind("6/6 trials  ", 0), 0u) << text;
 }
 
 // `sortie run` killed with SIGKILL mid-campaign: a child process runs a campaign whose trial 12

@@ -59,7 +59,7 @@ if wants fast; then
   build-asan-fast/tests/dsl_tests --gtest_brief=1
   end "fast: gcc asan+ubsan tests (base, dsl)"
   begin "fast: libFuzzer build (mission_fuzz)"
-  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=OFF
+  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON
   cmake --build build-fuzz -j "$jobs" --target mission_fuzz
   end "fast: libFuzzer build (mission_fuzz)"
   begin "fast: mission_fuzz ${fuzz_seconds} s"
@@ -116,11 +116,12 @@ fi
 
 if wants fuzz; then
   begin "libFuzzer: build"
-  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=OFF
+  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON
   cmake --build build-fuzz -j "$jobs" --target mission_fuzz world_fuzz octomap_fuzz
   end "libFuzzer: build"
 
   begin "libFuzzer: ${fuzz_seconds} s per harness"
+  # tests/fuzz is a subdirectory of tests/: SORTIE_BUILD_TESTS stays ON, only the harnesses build.
   # The first corpus directory receives new inputs: a scratch one; the seeds are read only.
   declare -A seeds=([mission_fuzz]="tests/fuzz/corpus" [world_fuzz]="missions/worlds"
                     [octomap_fuzz]="tests/fuzz/octomap_corpus")

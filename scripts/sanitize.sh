@@ -59,7 +59,7 @@ if wants fast; then
   build-asan-fast/tests/dsl_tests --gtest_brief=1
   end "fast: gcc asan+ubsan tests (base, dsl)"
   begin "fast: libFuzzer build (mission_fuzz)"
-  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON
+  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=ON
   cmake --build build-fuzz -j "$jobs" --target mission_fuzz
   end "fast: libFuzzer build (mission_fuzz)"
   begin "fast: mission_fuzz ${fuzz_seconds} s"
@@ -116,7 +116,7 @@ fi
 
 if wants fuzz; then
   begin "libFuzzer: build"
-  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON
+  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=ON
   cmake --build build-fuzz -j "$jobs" --target mission_fuzz world_fuzz octomap_fuzz
   end "libFuzzer: build"
 

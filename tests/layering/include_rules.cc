@@ -236,7 +236,9 @@ const std::vector<Rule>& Rules() {
        false,
        false,
        false,
-       "app/stats -> the trial database's read side"},
+       "app/stats -> the trial database's read side",
+       {},
+       {"boost/math/"}},  // issue 17: binomial intervals (Wilson, Clopper-Pearson)
       // The operator's live console (issue 20): sees the engine's types only; the trial runner
       // fills its LiveFeed, app/cli wires it.
       {"app/console",

@@ -23,7 +23,8 @@ endfunction()
 
 # The mission language: lexer, parser, checker, DOT export.
 sortie_fuzzer(mission_fuzz mission_fuzz.cc dsl
-              SOURCES lexer parser checker diagnostics dot_export mission_model vocabulary)
+              SOURCES lexer parser checker diagnostics dot_export mission_model vocabulary
+                      event_script interpreter clock)  # the checker checks `events` scripts too
 # World files (TOML) and the whole-world checks, with generated OctoMaps.
 set(_world_sources world_file world_limits collision_world octree_builder octomap_file bounded_file
                    geometry robot_model toml_support)

@@ -214,6 +214,13 @@ int RunCommand(const CommandContext& context) {
     }
   }
 
+  if (values.count("trace") && (trials >= 0 || resume)) {
+    // Issue 17: not silently ignored. Trial i of `--seed S` is `--seed S+i` alone.
+    context.err << "sortie run: --trace prints the trace of a single trial, not of a campaign; "
+                   "trace trial i of a campaign seeded S with `--seed S+i --trace` (without "
+                   "--trials), or read its transitions from the database (docs/database.md)\n";
+    return kExitUsage;
+  }
   // --resume finishes a campaign with what it was created with: its mission, world, fault
   // scenario and engine come from its record, not from this command line's defaults; an option
   // given here that differs from the record is refused, naming it (issue 17).
@@ -404,6 +411,7 @@ int RunCommand(const CommandContext& context) {
     return kExitUsage;
   }
 
+  std::optional<CampaignClaim> claim;  // issue 17: one process runs a campaign at a time
   std::int64_t campaign_id = 0;
   try {
     if (resume) {
@@ -473,6 +481,7 @@ int RunCommand(const CommandContext& context) {
       campaign_id = database->CreateCampaign(spec);
       if (shard) RecordCampaignShard(db_path, campaign_id, *shard);
     }
+    claim.emplace(*database, campaign_id);
   } catch (const TrialDatabaseError& error) {
     context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
     return kExitUsage;
@@ -518,7 +527,9 @@ int RunCommand(const CommandContext& context) {
   CampaignOptions campaign_options;
   campaign_options.jobs = jobs;
   campaign_options.wall_clock = WallSeconds;
-  if (isatty(STDOUT_FILENO)) campaign_options.progress = &context.out;
+  // Progress and failures as they happen go to stderr, never into the results (issue 17).
+  campaign_options.progress = &context.err;
+  campaign_options.progress_is_terminal = isatty(STDERR_FILENO) == 1;
   campaign_options.stop_requested = &stop_requested;
   campaign_options.shard = shard;
   CampaignReport report;

@@ -29,6 +29,9 @@ CREATE TABLE IF NOT EXISTS campaign_shards (
   trial_end   INTEGER NOT NULL CHECK (trial_end >= trial_first)
 ))sql";
 constexpr const char* kShardTable = "campaign_shards";
+// The claims of processes running a campaign (TrialDatabase::ClaimCampaign, created on first use):
+// not part of a campaign's content, so neither compared nor merged.
+constexpr const char* kClaimTable = "campaign_runs";
 
 [[noreturn]] void Fail(const std::string& message) { throw CampaignMergeError(message); }
 
@@ -270,8 +273,8 @@ std::string SchemaOf(Connection& db) {
   std::string schema = "user_version " + std::to_string(db.QueryInt("PRAGMA user_version")) + "\n";
   for (const Row& row :
        db.Query("SELECT type, name, coalesce(sql, '') FROM sqlite_schema WHERE name NOT LIKE "
-                "'sqlite_%' AND name <> ?1 ORDER BY type, name",
-                {std::string(kShardTable)})) {
+                "'sqlite_%' AND name <> ?1 AND name <> ?2 ORDER BY type, name",
+                {std::string(kShardTable), std::string(kClaimTable)})) {
     schema += row[0].bytes + " " + row[1].bytes + ": " + row[2].bytes + "\n";
   }
   return schema;
@@ -476,7 +479,9 @@ MergeReport MergeCampaignShards(const std::filesystem::path& output,
            "SELECT name FROM sqlite_schema WHERE type = 'table' AND name NOT LIKE 'sqlite_%' "
            "ORDER BY name")) {
     const std::string& table = row[0].bytes;
-    if (table == "campaigns" || table == "meta" || table == kShardTable) continue;
+    if (table == "campaigns" || table == "meta" || table == kShardTable || table == kClaimTable) {
+      continue;
+    }
     const std::vector<std::string> columns = first.db->Columns(table);
     columns_of[table] = columns;
     const bool by_campaign =
@@ -527,6 +532,7 @@ MergeReport MergeCampaignShards(const std::filesystem::path& output,
     Connection out(FileUri(temporary.path(), ""), SQLITE_OPEN_READWRITE, output.string());
     out.Exec("PRAGMA foreign_keys = OFF");
     if (out.HasTable(kShardTable)) out.Exec(std::string("DROP TABLE ") + kShardTable);
+    if (out.HasTable(kClaimTable)) out.Exec(std::string("DELETE FROM ") + kClaimTable);
     for (std::size_t k = 1; k < inputs.size(); ++k) {
       out.Exec("ATTACH DATABASE ?1 AS shard", {FileUri(inputs[k].path, "?mode=ro")});
       out.Exec("BEGIN IMMEDIATE");

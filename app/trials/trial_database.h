@@ -84,7 +84,7 @@ struct CampaignSpec {
   std::string fault_scenario_text;  // stored in full (small) and hashed
   std::uint64_t seed = 0;           // trial i runs with TrialSeed(seed, i)
   int trial_count = 0;
-  std::string engine;          // "interpreter" or "msm"
+  std::string engine;          // "interp" or "msm"
   std::string controller;      // e.g. "acceleration", "mpc"
   std::string sortie_version;  // "" = this build's version
   std::string notes;
@@ -246,6 +246,13 @@ class TrialDatabase {
   // `PRAGMA integrity_check`: "ok" or sqlite's list of problems.
   std::string IntegrityCheck() const;
 
+  // Issue 17: a campaign is run by one process at a time. ClaimCampaign records this process as
+  // the campaign's runner (table campaign_runs, created on first use) and throws kBusy, naming
+  // the other process, while a live one holds it; a claim whose process is gone is taken over.
+  // ReleaseCampaign drops this process's claim. Prefer CampaignClaim.
+  void ClaimCampaign(std::int64_t campaign_id);
+  void ReleaseCampaign(std::int64_t campaign_id) noexcept;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -254,6 +261,19 @@ class TrialDatabase {
 // The schema text of version 1 exactly as sortie 0.1 created it (tables and views; the meta rows
 // and pragmas aside), so that tests can make a real version-1 file and open it.
 std::string_view TrialDatabaseSchemaV1Sql();
+
+// Holds a campaign's claim (TrialDatabase::ClaimCampaign) for its lifetime.
+class CampaignClaim {
+ public:
+  CampaignClaim(TrialDatabase& database, std::int64_t campaign_id);  // throws kBusy
+  ~CampaignClaim();
+  CampaignClaim(const CampaignClaim&) = delete;
+  CampaignClaim& operator=(const CampaignClaim&) = delete;
+
+ private:
+  TrialDatabase& database_;
+  std::int64_t campaign_id_;
+};
 
 // Encoding helpers, shared with the statistics' JSON output and tested on their own.
 std::string Sha256Hex(std::string_view data);

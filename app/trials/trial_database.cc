@@ -995,7 +995,8 @@ std::vector<std::string> TrialDatabase::MissingFeatures() const {
     missing.push_back("trial samples (sortie replay, export, plot): schema 2");
     missing.push_back("hardware trial marks (sortie run --hardware): schema 2");
     missing.push_back("the mission parameters a campaign ran with (--set): schema 2");
-    missing.push_back("the injected faults beside the diagnosis (stats' confusion matrix): schema 2");
+    missing.push_back(
+        "the injected faults beside the diagnosis (stats' confusion matrix): schema 2");
   }
   return missing;
 }
@@ -1149,10 +1150,9 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
     impl.commit->Run();
   } catch (...) {
     // Nothing of a failed trial stays. Bindings may point into `result`: clear them.
-    for (Statement* s :
-         {impl.insert_trial.get(), impl.insert_transition.get(), impl.insert_pick.get(),
-          impl.insert_tracking.get(), impl.insert_samples.get(),
-          impl.insert_injected_fault.get()}) {
+    for (Statement* s : {impl.insert_trial.get(), impl.insert_transition.get(),
+                         impl.insert_pick.get(), impl.insert_tracking.get(),
+                         impl.insert_samples.get(), impl.insert_injected_fault.get()}) {
       if (s != nullptr) s->Reset();
     }
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);

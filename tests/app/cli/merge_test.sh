@@ -28,7 +28,15 @@ expect_exit_2() {  # expect_exit_2 MESSAGE COMMAND...
   [ "$status" -eq 2 ] || fail "$*: exit $status, expected 2: $(cat "$dir/err")"
   grep -qF -- "$message" "$dir/err" || fail "$*: no '$message' in: $(cat "$dir/err")"
 }
-stats() { "$sortie" stats "$1" --format "$2" | sed -E 's/(created[": ]+)[0-9TZ:-]+/\1WHEN/'; }
+# The creation time masked, and in the per-trial CSV the wall_time column (a trial's wall time is
+# no result: the one field that differs between a merged and a single run).
+stats() {
+  "$sortie" stats "$1" --format "$2" | sed -E 's/(created[": ]+)[0-9TZ:-]+/\1WHEN/' |
+    awk -F, -v OFS=, -v csv="$([ "$2" = csv ] && echo 1)" '
+      csv && NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") w = i }
+      csv && w && NR > 1 { $w = "WALL" }
+      { print }'
+}
 rows() {  # every table's rows in key order, without the wall times
   local table
   for table in $(sqlite3 "$1" "SELECT name FROM sqlite_schema WHERE type = 'table' ORDER BY name"); do

@@ -2,6 +2,7 @@
 // warehouse world: a few seeded trials each, with the success the mission declares; their
 // scenario files pass `sortie test` on both engines.
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <filesystem>
 #include <sstream>
@@ -36,7 +37,10 @@ const std::string kMissions = std::string(SORTIE_SOURCE_DIR) + "/missions/";
 class ShippedMissionTest : public ::testing::TestWithParam<const char*> {
  protected:
   void SetUp() override {
-    dir_ = fs::path(SORTIE_BINARY_DIR) / "shipped_missions_test" / GetParam();
+    // One directory per test and mission: ctest runs a mission's tests in parallel.
+    std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::replace(test.begin(), test.end(), '/', '_');
+    dir_ = fs::path(SORTIE_BINARY_DIR) / "shipped_missions_test" / GetParam() / test;
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

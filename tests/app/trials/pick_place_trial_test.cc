@@ -422,9 +422,10 @@ TEST(PickPlaceTrial, LowBatteryLands) {
   EXPECT_TRUE(Injected(result, "battery_sag")) << Faults(result);
   EXPECT_TRUE(Fired(result, "LowBattery")) << Faults(result);
   EXPECT_EQ(result.final_state, "Sorted") << Faults(result);
-  // Landed without every package: `success when all_placed` fails; the cause is diagnosed.
+  // Landed without every package: `success when all_placed` fails. A sagging battery is no
+  // Table 6.4 mode and the diagnosis reads no fault record, so the mission's own reading stands.
   EXPECT_EQ(result.outcome, TrialOutcome::kFailure);
-  EXPECT_EQ(result.failure_mode, "battery_sag") << Faults(result);
+  EXPECT_EQ(result.failure_mode, failure_mode::kSuccessConditionUnmet) << Faults(result);
   EXPECT_NE(result.failure_detail.find("all_placed"), std::string::npos) << Faults(result);
   EXPECT_NE(result.failure_mode, failure_mode::kCrash);
   EXPECT_LT(result.sim_time, kFaultTrialTime);

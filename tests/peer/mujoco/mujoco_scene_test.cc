@@ -32,7 +32,10 @@ TEST(MujocoScene, HasTheWorldsBodiesAndJoints) {
 }
 
 TEST(MujocoScene, PackagesRestAndTheRobotHoversAsInBullet) {
-  const world::WorldDescription world = Warehouse();
+  // The rigid bodies alone: the MuJoCo scene models none of the plant's imperfections (drag,
+  // turbulence, motor lag: world/plant.h), so the Bullet side runs the ideal plant too.
+  world::WorldDescription world = Warehouse();
+  world.plant = world::PlantDescription{};
   ASSERT_FALSE(world.packages.empty());
   world::Simulation bullet(world, {}, 0.3, 0.2);
   bullet.SetJointTargets(0.3, 0.2);

@@ -33,26 +33,8 @@ std::vector<std::string> CheckHardwareFile(const std::filesystem::path& path) {
     return {out.str()};
   }
 
-  struct Located {
-    int line = 0, column = 0;
-    std::string text;
-  };
-  std::vector<Located> found;
-  try {
-    ParseHardwareConfig(text, source, /*read_devices=*/false);
-  } catch (const HardwareConfigError& error) {
-    // "FILE:LINE:COLUMN: ..." or "FILE: ...": the place for sorting.
-    const std::string message = error.what();
-    Located located{0, 0, message};
-    std::istringstream place(message.substr(source.size()));
-    char colon = 0;
-    if (place >> colon && colon == ':' && place >> located.line >> colon >> located.column) {
-    } else {
-      located.line = located.column = 0;
-    }
-    found.push_back(located);
-  }
   std::vector<hw::ConfigProblem> problems;
+  ReadHardwareConfig(text, source, problems, /*read_devices=*/false);
   hw::dynamixel::ParseArmGripperConfig(root, problems);
 #ifdef SORTIE_HAVE_CAMERA
   hw::camera::ParseCameraConfig(root, problems);
@@ -64,18 +46,14 @@ std::vector<std::string> CheckHardwareFile(const std::filesystem::path& path) {
                         "[camera] cannot be checked or flown"});
   }
 #endif
-  for (const hw::ConfigProblem& problem : problems) {
-    std::ostringstream out;
-    out << source;
-    if (problem.line > 0) out << ":" << problem.line << ":" << problem.column;
-    out << ": " << problem.message;
-    found.push_back({problem.line, problem.column, out.str()});
-  }
-  std::stable_sort(found.begin(), found.end(), [](const Located& a, const Located& b) {
-    return std::tie(a.line, a.column) < std::tie(b.line, b.column);
-  });
+  std::stable_sort(problems.begin(), problems.end(),
+                   [](const hw::ConfigProblem& a, const hw::ConfigProblem& b) {
+                     return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+                   });
   std::vector<std::string> lines;
-  for (const Located& located : found) lines.push_back(located.text);
+  for (const hw::ConfigProblem& problem : problems) {
+    lines.push_back(FormatConfigProblem(source, problem));
+  }
   return lines;
 }
 

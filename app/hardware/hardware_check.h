@@ -1,8 +1,8 @@
 // `sortie check --hardware robot.toml` (issue 19): every problem of a hardware file, in file
-// order, opening nothing (no endpoint, no serial port, no camera, no calibration file). The
-// autopilot, geofence and arming tables report their first problem (app/hardware/
-// hardware_config.h); [arm], [gripper] (hw/dynamixel/dynamixel_config.h) and [camera]
-// (hw/camera/camera_config.h, when sortie is built with OpenCV) report every problem.
+// order, opening nothing (no endpoint, no serial port, no camera, no calibration file). Every
+// table reports every problem: the autopilot, geofence and arming tables
+// (app/hardware/hardware_config.h), [arm], [gripper] (hw/dynamixel/dynamixel_config.h) and
+// [camera] (hw/camera/camera_config.h, when sortie is built with OpenCV).
 #pragma once
 
 #include <filesystem>

@@ -9,25 +9,28 @@
 #include <initializer_list>
 #include <numbers>
 #include <sstream>
+#include <tuple>
+#include <vector>
 
 #include "world/toml_support.h"
 
 namespace sortie::app {
 namespace {
 
+// Records every problem (issue 19) and hands back a default for the bad value, so that reading
+// carries on; the caller decides whether problems are an error.
 class Reader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  explicit Reader(std::vector<hw::ConfigProblem>& problems) : problems_(problems) {}
 
-  [[noreturn]] void Fail(const std::string& key, const std::string& message,
-                         const toml::node* node) const {
-    std::ostringstream out;
-    out << source_;
+  void Fail(const std::string& key, const std::string& message, const toml::node* node) const {
+    hw::ConfigProblem problem;
     if (node != nullptr && node->source().begin) {
-      out << ":" << node->source().begin.line << ":" << node->source().begin.column;
+      problem.line = static_cast<int>(node->source().begin.line);
+      problem.column = static_cast<int>(node->source().begin.column);
     }
-    out << ": " << key << ": " << message;
-    throw HardwareConfigError(out.str());
+    problem.message = key + ": " + message;
+    problems_.push_back(std::move(problem));
   }
 
   void CheckKeys(const toml::table& table, const std::string& path,
@@ -40,17 +43,18 @@ class Reader {
     }
   }
 
-  const toml::table& Table(const toml::table& root, std::string_view key, bool required) const {
-    static const toml::table empty;
+  // nullptr when the table is absent (a problem if required) or not a table (a problem).
+  const toml::table* Table(const toml::table& root, std::string_view key, bool required) const {
     const toml::node* node = root.get(key);
     if (node == nullptr) {
       if (required) Fail(std::string(key), "missing required table", &root);
-      return empty;
+      return nullptr;
     }
     if (!node->is_table()) {
       Fail(std::string(key), "expected a table, found " + world::TomlTypeName(*node), node);
+      return nullptr;
     }
-    return *node->as_table();
+    return node->as_table();
   }
 
   double Number(const toml::table& table, const std::string& path, std::string_view key,
@@ -64,11 +68,13 @@ class Reader {
       value = static_cast<double>(node->as_integer()->get());
     } else {
       Fail(Join(path, key), "expected a number, found " + world::TomlTypeName(*node), node);
+      return fallback;
     }
     if (!std::isfinite(value) || value < min || value > max) {
       std::ostringstream out;
       out << "expected a number in [" << min << ", " << max << "], found " << value;
       Fail(Join(path, key), out.str(), node);
+      return fallback;
     }
     return value;
   }
@@ -79,10 +85,12 @@ class Reader {
     if (node == nullptr) return fallback;
     if (!node->is_boolean()) {
       Fail(Join(path, key), "expected true or false, found " + world::TomlTypeName(*node), node);
+      return fallback;
     }
     return node->as_boolean()->get();
   }
 
+  // nullopt when absent (a problem if required) or not a string (a problem).
   std::optional<std::string> String(const toml::table& table, const std::string& path,
                                     std::string_view key, bool required) const {
     const toml::node* node = table.get(key);
@@ -92,17 +100,20 @@ class Reader {
     }
     if (!node->is_string()) {
       Fail(Join(path, key), "expected a string, found " + world::TomlTypeName(*node), node);
+      return std::nullopt;
     }
     return node->as_string()->get();
   }
 
-  Eigen::Vector3d Vector(const toml::table& table, const std::string& path, std::string_view key,
-                         const Eigen::Vector3d& fallback) const {
+  // nullopt when absent or malformed (a problem).
+  std::optional<Eigen::Vector3d> Vector(const toml::table& table, const std::string& path,
+                                        std::string_view key) const {
     const toml::node* node = table.get(key);
-    if (node == nullptr) return fallback;
+    if (node == nullptr) return std::nullopt;
     const toml::array* array = node->as_array();
     if (array == nullptr || array->size() != 3) {
       Fail(Join(path, key), "expected an array of 3 numbers [x, y, z] in metres", node);
+      return std::nullopt;
     }
     Eigen::Vector3d v;
     for (int i = 0; i < 3; ++i) {
@@ -113,8 +124,12 @@ class Reader {
         v[i] = static_cast<double>(element.as_integer()->get());
       } else {
         Fail(Join(path, key), "expected numbers, found " + world::TomlTypeName(element), &element);
+        return std::nullopt;
       }
-      if (!std::isfinite(v[i])) Fail(Join(path, key), "expected finite numbers", &element);
+      if (!std::isfinite(v[i])) {
+        Fail(Join(path, key), "expected finite numbers", &element);
+        return std::nullopt;
+      }
     }
     return v;
   }
@@ -128,7 +143,7 @@ class Reader {
   }
 
  private:
-  std::string source_;
+  std::vector<hw::ConfigProblem>& problems_;
 };
 
 std::optional<hw::mavlink::SecretKey> ParseKey(std::string_view hex) {
@@ -145,40 +160,52 @@ std::optional<hw::mavlink::SecretKey> ParseKey(std::string_view hex) {
 
 }  // namespace
 
-HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name,
-                                   bool read_devices) {
+HardwareConfig ReadHardwareConfig(std::string_view text, const std::string& source_name,
+                                  std::vector<hw::ConfigProblem>& problems, bool read_devices) {
+  HardwareConfig config;
+  config.source = source_name;
   toml::table root;
   try {
     root = toml::parse(text, source_name);
   } catch (const toml::parse_error& error) {
-    std::ostringstream out;
-    out << source_name << ":" << error.source().begin.line << ":" << error.source().begin.column
-        << ": " << error.description();
-    throw HardwareConfigError(out.str());
+    problems.push_back({static_cast<int>(error.source().begin.line),
+                        static_cast<int>(error.source().begin.column),
+                        std::string(error.description())});
+    return config;
   }
-  const Reader reader(source_name);
+  const Reader reader(problems);
   reader.CheckKeys(root, "", {"autopilot", "geofence", "arming", "arm", "gripper", "camera"});
-  HardwareConfig config;
-  config.source = source_name;
 
-  const toml::table& autopilot = reader.Table(root, "autopilot", true);
+  static const toml::table kEmpty;
+  const toml::table* autopilot_table = reader.Table(root, "autopilot", true);
+  const toml::table& autopilot = autopilot_table != nullptr ? *autopilot_table : kEmpty;
   reader.CheckKeys(autopilot, "autopilot",
                    {"driver", "dialect", "world_x_heading_deg", "heartbeat_timeout_s",
                     "connect_timeout_s", "setpoint_rate_hz", "thrust_scale", "signing_key_hex",
                     "system_id", "takeoff_height_m", "override_event"});
-  config.autopilot_driver = *reader.String(autopilot, "autopilot", "driver", true);
-  if (config.autopilot_driver.rfind("mavlink:", 0) != 0) {
-    reader.Fail(
-        "autopilot.driver",
-        "expected a MAVLink endpoint \"mavlink:udp://HOST:PORT\", "
-        "\"mavlink:udpout://HOST:PORT\" or \"mavlink:serial:///dev/DEVICE:BAUD\", found \"" +
-            config.autopilot_driver + "\"",
-        reader.Node(autopilot, "driver"));
+  // A missing [autopilot] is one problem, not also its missing driver.
+  const std::optional<std::string> driver =
+      autopilot_table != nullptr ? reader.String(autopilot, "autopilot", "driver", true)
+                                 : std::nullopt;
+  if (driver) {
+    config.autopilot_driver = *driver;
+    if (config.autopilot_driver.rfind("mavlink:", 0) != 0) {
+      reader.Fail(
+          "autopilot.driver",
+          "expected a MAVLink endpoint \"mavlink:udp://HOST:PORT\", "
+          "\"mavlink:udpout://HOST:PORT\" or \"mavlink:serial:///dev/DEVICE:BAUD\", found \"" +
+              config.autopilot_driver + "\"",
+          reader.Node(autopilot, "driver"));
+    } else {
+      std::string endpoint_error;
+      const auto endpoint = hw::mavlink::ParseEndpoint(config.autopilot_driver, &endpoint_error);
+      if (endpoint) {
+        config.endpoint = *endpoint;
+      } else {
+        reader.Fail("autopilot.driver", endpoint_error, reader.Node(autopilot, "driver"));
+      }
+    }
   }
-  std::string endpoint_error;
-  const auto endpoint = hw::mavlink::ParseEndpoint(config.autopilot_driver, &endpoint_error);
-  if (!endpoint) reader.Fail("autopilot.driver", endpoint_error, reader.Node(autopilot, "driver"));
-  config.endpoint = *endpoint;
 
   const std::string dialect =
       reader.String(autopilot, "autopilot", "dialect", false).value_or("px4");
@@ -217,19 +244,27 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
   config.override_event =
       reader.String(autopilot, "autopilot", "override_event", false).value_or("");
 
-  const toml::table& geofence = reader.Table(root, "geofence", true);
-  reader.CheckKeys(geofence, "geofence", {"min", "max"});
-  if (!reader.Node(geofence, "min") || !reader.Node(geofence, "max")) {
-    reader.Fail("geofence", "expected both min = [x, y, z] and max = [x, y, z]", &geofence);
-  }
-  config.geofence.min = reader.Vector(geofence, "geofence", "min", Eigen::Vector3d::Zero());
-  config.geofence.max = reader.Vector(geofence, "geofence", "max", Eigen::Vector3d::Zero());
-  if (!(config.geofence.min.array() < config.geofence.max.array()).all()) {
-    reader.Fail("geofence.max", "expected every coordinate above geofence.min's",
-                reader.Node(geofence, "max"));
+  const toml::table* geofence_table = reader.Table(root, "geofence", true);
+  if (geofence_table != nullptr) {
+    const toml::table& geofence = *geofence_table;
+    reader.CheckKeys(geofence, "geofence", {"min", "max"});
+    if (!reader.Node(geofence, "min") || !reader.Node(geofence, "max")) {
+      reader.Fail("geofence", "expected both min = [x, y, z] and max = [x, y, z]", &geofence);
+    }
+    const auto min = reader.Vector(geofence, "geofence", "min");
+    const auto max = reader.Vector(geofence, "geofence", "max");
+    if (min && max) {
+      config.geofence.min = *min;
+      config.geofence.max = *max;
+      if (!(min->array() < max->array()).all()) {
+        reader.Fail("geofence.max", "expected every coordinate above geofence.min's",
+                    reader.Node(geofence, "max"));
+      }
+    }
   }
 
-  const toml::table& arming = reader.Table(root, "arming", false);
+  const toml::table* arming_table = reader.Table(root, "arming", false);
+  const toml::table& arming = arming_table != nullptr ? *arming_table : kEmpty;
   reader.CheckKeys(arming, "arming",
                    {"min_battery_percent", "require_local_position", "max_tilt_deg"});
   config.arming.min_battery_percent =
@@ -239,22 +274,41 @@ HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& sou
   config.arming.max_tilt_rad =
       reader.Number(arming, "arming", "max_tilt_deg", 10.0, 0.0, 90.0) * std::numbers::pi / 180.0;
 
-  // [arm] and [gripper]: the DYNAMIXEL configuration's own reader; its first problem is the error.
+  // [arm] and [gripper]: the DYNAMIXEL configuration's own reader, every problem of its own.
   config.has_arm = root.contains("arm");
   config.has_gripper = root.contains("gripper");
   config.has_camera = root.contains("camera");
   if (read_devices && (config.has_arm || config.has_gripper)) {
-    std::vector<hw::dynamixel::ConfigProblem> problems;
-    config.arm_gripper = hw::dynamixel::ParseArmGripperConfig(root, problems);
-    if (!problems.empty()) {
-      std::ostringstream out;
-      out << source_name;
-      if (problems.front().line > 0) {
-        out << ":" << problems.front().line << ":" << problems.front().column;
-      }
-      out << ": " << problems.front().message;
-      throw HardwareConfigError(out.str());
+    const std::size_t before = problems.size();
+    auto arm_gripper = hw::dynamixel::ParseArmGripperConfig(root, problems);
+    if (problems.size() == before) config.arm_gripper = std::move(arm_gripper);
+  }
+  std::stable_sort(problems.begin(), problems.end(),
+                   [](const hw::ConfigProblem& a, const hw::ConfigProblem& b) {
+                     return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+                   });
+  return config;
+}
+
+std::string FormatConfigProblem(const std::string& source_name, const hw::ConfigProblem& problem) {
+  std::ostringstream out;
+  out << source_name;
+  if (problem.line > 0) out << ":" << problem.line << ":" << problem.column;
+  out << ": " << problem.message;
+  return out.str();
+}
+
+HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name,
+                                   bool read_devices) {
+  std::vector<hw::ConfigProblem> problems;
+  HardwareConfig config = ReadHardwareConfig(text, source_name, problems, read_devices);
+  if (!problems.empty()) {
+    std::string message;
+    for (const hw::ConfigProblem& problem : problems) {
+      if (!message.empty()) message += "\n";
+      message += FormatConfigProblem(source_name, problem);
     }
+    throw HardwareConfigError(message);
   }
   return config;
 }

@@ -3,8 +3,10 @@
 // are listed in docs/hardware.md; examples are in missions/hardware/.
 //
 // Bad input (a missing or unknown key, a value of the wrong type or out of range, a malformed
-// endpoint or signing key) is a HardwareConfigError whose what() reads
-// "FILE:LINE:COLUMN: KEY: what was expected, what was found".
+// endpoint or signing key) is a problem "LINE:COLUMN: KEY: what was expected, what was found"
+// (hw/config_problem.h). The reader records every problem and carries on with the default for
+// the bad value (issue 19); ParseHardwareConfig then throws one HardwareConfigError whose what()
+// lists them all, one "FILE:LINE:COLUMN: KEY: ..." per line, sorted by line.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +16,9 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
+#include "hw/config_problem.h"
 #include "hw/dynamixel/dynamixel_config.h"
 #include "hw/mavlink/link.h"
 #include "hw/mavlink/mavlink_autopilot.h"
@@ -61,8 +66,18 @@ struct HardwareConfig {
   std::optional<hw::dynamixel::ArmGripperConfig> arm_gripper;
 };
 
-// `read_devices` false skips [arm] and [gripper] (their own reader lists all their problems:
-// app/hardware/hardware_check.h); the tables are still accepted.
+// Every problem of the file, appended to `problems` sorted by (line, column); a TOML syntax
+// error is the one problem. The config returned holds defaults where values were bad and is
+// only meant to be flown when no problem was added.
+HardwareConfig ReadHardwareConfig(std::string_view text, const std::string& source_name,
+                                  std::vector<hw::ConfigProblem>& problems,
+                                  bool read_devices = true);
+// "FILE:LINE:COLUMN: message", or "FILE: message" for a problem without a place.
+std::string FormatConfigProblem(const std::string& source_name, const hw::ConfigProblem& problem);
+
+// Throws HardwareConfigError listing every problem. `read_devices` false skips [arm] and [gripper]
+// (their own reader lists all their problems: app/hardware/hardware_check.h); the tables are still
+// accepted.
 HardwareConfig ParseHardwareConfig(std::string_view text, const std::string& source_name,
                                    bool read_devices = true);
 // Reads and parses a file; a file that cannot be read is a HardwareConfigError too.

@@ -1,12 +1,17 @@
 // `sortie check --hardware` (issue 19): every problem of a hardware file with its place, in file
 // order, across the autopilot's, the arm's, the gripper's and the camera's tables; nothing opened.
 #include "app/hardware/hardware_check.h"
+#include "app/hardware/hardware_config.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace sortie::app {
 namespace {
@@ -57,6 +62,76 @@ frobnicate = 1
   // The camera's table (with OpenCV: its two problems; without: that it cannot be checked).
   EXPECT_NE(problems[expected.size()].find(f + ":1"), std::string::npos);
   EXPECT_NE(problems[expected.size()].find("camera"), std::string::npos);
+}
+
+// Issue 19: the autopilot, geofence and arming tables report every problem too (the reader
+// carries on with a default for each bad value), in file order with the [arm] table's, and
+// `sortie check --hardware` exits 2 printing each of them.
+TEST_F(HardwareCheckTest, EveryAutopilotGeofenceAndArmingProblemIsReportedWithItsLine) {
+  const auto path = Write(R"([autopilot]
+driver = "mavlink:udp://127.0.0.1:14540"
+dialect = "betaflight"
+setpoint_rate_hz = 5
+heartbeat = 1
+signing_key_hex = "abc"
+[geofence]
+min = [0, 0, 0]
+max = [1, -1, 1]
+[arming]
+min_battery_percent = 150
+require_local_position = "yes"
+[arm]
+baud_rate = 12
+)");
+  const std::string f = path.string();
+  const std::vector<std::string> expected = {
+      f + ":3:11: autopilot.dialect: expected \"px4\" or \"ardupilot\", found \"betaflight\"",
+      f + ":4:20: autopilot.setpoint_rate_hz: expected a number in [10, 250], found 5",
+      f + ":5:13: autopilot.heartbeat: unknown key; expected one of: driver, dialect, "
+          "world_x_heading_deg, heartbeat_timeout_s, connect_timeout_s, setpoint_rate_hz, "
+          "thrust_scale, signing_key_hex, system_id, takeoff_height_m, override_event",
+      f + ":6:19: autopilot.signing_key_hex: expected 64 hexadecimal digits (a 32-byte key)",
+      f + ":9:7: geofence.max: expected every coordinate above geofence.min's",
+      f + ":11:23: arming.min_battery_percent: expected a number in [0, 100], found 150",
+      f + ":12:26: arming.require_local_position: expected true or false, found a string",
+      f + ":14:13: arm.baud_rate: expected an integer in 9600..4500000, found 12"};
+  EXPECT_EQ(CheckHardwareFile(path), expected);
+
+  // The run's reader throws once, listing the same problems.
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string all;
+  for (const std::string& line : expected) all += (all.empty() ? "" : "\n") + line;
+  try {
+    ParseHardwareConfig(text.str(), f);
+    ADD_FAILURE() << "no HardwareConfigError";
+  } catch (const HardwareConfigError& error) {
+    EXPECT_EQ(error.what(), all);
+  }
+
+  const std::string sortie = std::string(SORTIE_BINARY_DIR) + "/sortie";
+  if (!std::filesystem::exists(sortie)) GTEST_SKIP() << "the sortie executable is not built";
+  const std::string err = f + ".stderr";
+  paths_.push_back(err);
+  std::vector<std::string> args = {sortie, "check", "--hardware", f};
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  int status = -1;
+  ASSERT_EQ(posix_spawn(&pid, sortie.c_str(), &actions, nullptr, argv.data(), nullptr), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream printed(err);
+  std::stringstream printed_text;
+  printed_text << printed.rdbuf();
+  EXPECT_EQ(printed_text.str(), all + "\n");
 }
 
 TEST_F(HardwareCheckTest, AGoodFileHasNoProblemAndATomlErrorIsOneWithItsPlace) {

@@ -150,12 +150,13 @@ class HardwareRunTest : public ::testing::Test {
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<Process>(args, dir_ / "vehicle.out", dir_ / "vehicle.err");
   }
-  std::unique_ptr<Process> StartRun(std::vector<std::string> extra = {}) {
+  std::unique_ptr<Process> StartRun(std::vector<std::string> extra = {},
+                                    const std::string& max_time_s = "90") {
     std::vector<std::string> args = {
         "run",        std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/hop.mission",
         "--hardware", (dir_ / "robot.toml").string(),
         "--db",       (dir_ / "trials.db").string(),
-        "--max-time", "90"};
+        "--max-time", max_time_s};
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<Process>(args, dir_ / "run.out", dir_ / "run.err");
   }
@@ -171,12 +172,33 @@ class HardwareRunTest : public ::testing::Test {
   }
   static bool HasRecord(const TrialResult& result, dsl::TraceRecord::Kind kind,
                         const std::string& text) {
-    for (const dsl::TraceRecord& r : result.trace) {
+    return FindRecord(result, kind, text) != nullptr;
+  }
+  // The first record of `kind` whose "FROM --EVENT--> TO DETAIL" holds `text`, at or after
+  // `after` (an index into the trace); nullptr if none.
+  static const dsl::TraceRecord* FindRecord(const TrialResult& result, dsl::TraceRecord::Kind kind,
+                                            const std::string& text, std::size_t after = 0) {
+    for (std::size_t i = after; i < result.trace.size(); ++i) {
+      const dsl::TraceRecord& r = result.trace[i];
       if (r.kind != kind) continue;
       const std::string line = r.from + " --" + r.event + "--> " + r.to + " " + r.detail;
-      if (line.find(text) != std::string::npos) return true;
+      if (line.find(text) != std::string::npos) return &r;
+    }
+    return nullptr;
+  }
+  // The run's own "on the ground and disarmed" note (not its "not on the ground and disarmed ...").
+  static bool ConfirmedLanded(const TrialResult& result) {
+    for (const dsl::TraceRecord& r : result.trace) {
+      if (r.kind == dsl::TraceRecord::Kind::kNote && r.event == "hardware_safe_state" &&
+          r.detail == "on the ground and disarmed") {
+        return true;
+      }
     }
     return false;
+  }
+  static std::size_t IndexOf(const TrialResult& result, const dsl::TraceRecord* record) {
+    return record == nullptr ? result.trace.size()
+                             : static_cast<std::size_t>(record - result.trace.data());
   }
 
   fs::path dir_;
@@ -276,6 +298,106 @@ TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeCo
   EXPECT_NE(run->err().find("autopilot.override_event: mission hop declares no event 'PilotHasIt'"),
             std::string::npos)
       << run->err();
+}
+
+// Issue 18: the vehicle misbehaving, as `sortie vehicle --refuse-arming`, `--refuse-mode` and
+// `--drop-link-after S` make it, and what docs/hardware.md ("Failsafes — what happens when")
+// says sortie then does.
+//
+// Arming refused: the vehicle stays disarmed; the refusal is recorded with the ACK result and the
+// vehicle's STATUSTEXT and printed as it happens; sortie never holds control, so its commands are
+// rejected_no_computer_control; the trial is recorded as a hardware trial.
+TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
+  auto vehicle = StartVehicle({"--refuse-arming"});
+  auto run = StartRun();
+  const auto code = run->WaitExit(std::chrono::seconds(100));
+  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
+  const std::string refusal =
+      "arming refused: MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_DENIED (\"Arming denied: "
+      "preflight checks failed (simulated)\")";
+  EXPECT_NE(run->out().find("autopilot_control = refused: " + refusal), std::string::npos)
+      << run->out();
+
+  const StoredTrial trial = ReadTrial();
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, refusal)) << run->out();
+  // The vehicle stayed disarmed: no arming was accepted.
+  EXPECT_FALSE(
+      HasRecord(trial.result, Kind::kNote, "MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_ACCEPTED"));
+  EXPECT_FALSE(HasRecord(trial.result, Kind::kNote, "computer control granted"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "rejected_no_computer_control")) << run->out();
+  EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
+  EXPECT_NE(run->out().find("vehicle          on the ground, disarmed"), std::string::npos);
+  EXPECT_TRUE(ReadMark().has_value());
+  // Not asserted: the verdict. Today the mission's machine still walks TakingOff -> (timeout)
+  // Hovering -> Landing -> Down on the ground and the trial is "success", exit 0, though nothing
+  // flew (reported to the lead as an issue 18 defect).
+}
+
+// Mode refused: sortie disarms the vehicle it armed on the ground; the refusal is recorded.
+TEST_F(HardwareRunTest, ARefusedOffboardModeIsRecordedAndSortieDisarmsWhatItArmed) {
+  auto vehicle = StartVehicle({"--refuse-mode"});
+  auto run = StartRun();
+  const auto code = run->WaitExit(std::chrono::seconds(100));
+  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
+  const std::string refusal =
+      "offboard mode refused: MAV_CMD_DO_SET_MODE: MAV_RESULT_DENIED (\"Offboard denied "
+      "(simulated)\")";
+  EXPECT_NE(run->out().find("autopilot_control = refused: " + refusal), std::string::npos)
+      << run->out();
+
+  const StoredTrial trial = ReadTrial();
+  using Kind = dsl::TraceRecord::Kind;
+  const auto* armed =
+      FindRecord(trial.result, Kind::kNote, "MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_ACCEPTED");
+  ASSERT_NE(armed, nullptr) << run->out();
+  const auto* refused =
+      FindRecord(trial.result, Kind::kNote, refusal, IndexOf(trial.result, armed));
+  ASSERT_NE(refused, nullptr) << run->out();
+  // The second accepted ARM_DISARM, after the refusal: the disarm.
+  EXPECT_NE(
+      FindRecord(trial.result, Kind::kNote, "MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_ACCEPTED",
+                 IndexOf(trial.result, refused) + 1),
+      nullptr)
+      << run->out();
+  EXPECT_FALSE(HasRecord(trial.result, Kind::kNote, "computer control granted"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "rejected_no_computer_control")) << run->out();
+  EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
+  EXPECT_NE(run->out().find("vehicle          on the ground, disarmed"), std::string::npos);
+  EXPECT_TRUE(ReadMark().has_value());
+  // Not asserted: the verdict ("success", exit 0 today, as for a refused arming).
+}
+
+// The radio link cut for good in flight: the driver reports the vehicle not responding within
+// 2.5 s of the cut (a `link` record), commands are rejected_not_responding, the vehicle is left to
+// its own data-link-loss failsafe, and the trial, ended by --max-time while airborne, is recorded
+// as a failure that says the vehicle was not confirmed landed.
+TEST_F(HardwareRunTest, ALinkLostInFlightIsRecordedAndTheVehicleIsLeftToItsFailsafe) {
+  constexpr double kCutAfter = 2.0;  // s after the first OFFBOARD
+  auto vehicle = StartVehicle({"--drop-link-after", "2"});
+  auto run = StartRun({}, "15");
+  const auto code = run->WaitExit(std::chrono::seconds(100));
+  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
+  EXPECT_EQ(*code, 1) << run->out() << run->err();
+  EXPECT_NE(run->out().find("vehicle          NOT confirmed landed and disarmed"),
+            std::string::npos)
+      << run->out();
+
+  const StoredTrial trial = ReadTrial();
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_EQ(trial.result.outcome, TrialOutcome::kFailure);
+  const auto* granted = FindRecord(trial.result, Kind::kNote, "computer control granted");
+  ASSERT_NE(granted, nullptr) << run->out();
+  const auto* lost = FindRecord(trial.result, Kind::kNote, "vehicle heartbeat lost",
+                                IndexOf(trial.result, granted));
+  ASSERT_NE(lost, nullptr) << run->out();
+  EXPECT_EQ(lost->event, "autopilot_link");
+  // Documented: within 2.5 s of the cut; 1 s more for a loaded machine's scheduling.
+  EXPECT_LE(lost->time - granted->time, kCutAfter + 2.5 + 1.0) << run->out();
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "rejected_not_responding")) << run->out();
+  EXPECT_FALSE(ConfirmedLanded(trial.result)) << run->out();
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "not on the ground and disarmed")) << run->out();
+  EXPECT_TRUE(ReadMark().has_value());
 }
 
 // --monitor on a hardware run (issue 20): the console serves the live mission, and the operator's

@@ -222,7 +222,7 @@ TEST_F(HardwareRunTest, FliesTheMissionThroughTheMavlinkDriverAndRecordsAHardwar
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "ReachingGoal --Completed--> Hovering"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "MAV_CMD_NAV_LAND: MAV_RESULT_ACCEPTED"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Landing --Completed--> Down"));
-  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
+  EXPECT_TRUE(ConfirmedLanded(trial.result));
   const auto mark = ReadMark();
   ASSERT_TRUE(mark.has_value()) << "not marked as a hardware trial";
   EXPECT_EQ(mark->hardware_path, (dir_ / "robot.toml").string());
@@ -248,7 +248,7 @@ TEST_F(HardwareRunTest, CtrlCInFlightAbortsThenLandsAndDisarmsAndTheTrialIsRecor
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "ReachingGoal --Abort--> Hovering"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "vehicle mode offboard -> land"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "Landing detected, disarmed"));
-  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
+  EXPECT_TRUE(ConfirmedLanded(trial.result));
   EXPECT_TRUE(ReadMark().has_value());
 }
 
@@ -284,7 +284,7 @@ TEST_F(HardwareRunTest, AVehicleFaultReachesTheMissionThroughTelemetry) {
   const StoredTrial trial = ReadTrial();
   using Kind = dsl::TraceRecord::Kind;
   EXPECT_TRUE(HasRecord(trial.result, Kind::kInternalAction, "battery_below")) << run->out();
-  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed")) << run->out();
+  EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
 }
 
 TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeConnecting) {
@@ -432,7 +432,7 @@ TEST_F(HardwareRunTest, TheConsoleOfAHardwareRunTakesTheOperatorsEventsWithTheTo
   using Kind = dsl::TraceRecord::Kind;
   EXPECT_TRUE(HasRecord(trial.result, Kind::kOperatorRefused, "Takeoff"));  // the token-less one
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Landed --Takeoff--> TakingOff"));
-  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "on the ground and disarmed"));
+  EXPECT_TRUE(ConfirmedLanded(trial.result));
 }
 
 // Issue 19 end to end: the autopilot over MAVLink and the arm and gripper over DYNAMIXEL

@@ -54,30 +54,6 @@ extern "C" void OnStopSignal(int signal_number) {
   [[maybe_unused]] const ssize_t written = write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
 }
 
-// Installs OnStopSignal for SIGINT and SIGTERM while it lives; restores the previous handlers.
-class StopOnSignals {
- public:
-  StopOnSignals() {
-    stop_requested.store(false);
-    stop_signal.store(0);
-    struct sigaction action {};
-    action.sa_handler = OnStopSignal;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
-
 void PrintSummary(std::ostream& out, const TrialResult& result, std::uint64_t seed,
                   double wall_seconds) {
   out << "trial seed " << seed << ": "
@@ -534,7 +510,9 @@ int RunCommand(const CommandContext& context) {
   campaign_options.shard = shard;
   CampaignReport report;
   {
-    const StopOnSignals signals;
+    stop_requested.store(false);
+    stop_signal.store(0);
+    const ScopedStopSignals signals(OnStopSignal);
     report = RunCampaign(*database, campaign_id, trial, campaign_options);
   }
   if (report.status == CampaignReport::Status::kStopped && stop_signal.load() != 0) {

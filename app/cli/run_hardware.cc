@@ -38,30 +38,6 @@ extern "C" void OnHardwareStop(int signal) {
   g_hardware_stop.store(true);
 }
 
-// SIGINT and SIGTERM set the stop flag while it lives.
-class HardwareStopSignals {
- public:
-  HardwareStopSignals() {
-    g_hardware_stop.store(false);
-    g_hardware_signal.store(0);
-    struct sigaction action {};
-    action.sa_handler = OnHardwareStop;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~HardwareStopSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-  }
-  HardwareStopSignals(const HardwareStopSignals&) = delete;
-  HardwareStopSignals& operator=(const HardwareStopSignals&) = delete;
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
-
 // The trace as it happens, for whoever watches the flight (and tests that wait for a state).
 class LiveTracePrinter final : public dsl::TraceSink {
  public:
@@ -234,7 +210,9 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
   LiveTracePrinter live(context.out);
   setup.live_trace = &live;
   {
-    const HardwareStopSignals signals;
+    g_hardware_stop.store(false);
+    g_hardware_signal.store(0);
+    const ScopedStopSignals signals(OnHardwareStop);  // SIGINT, SIGTERM: the stop flag
     setup.stop = &g_hardware_stop;
     try {
       flown = RunHardwareTrial(setup, rig.drivers(), clock);

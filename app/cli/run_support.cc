@@ -172,4 +172,17 @@ void PrintTrace(std::ostream& out, const std::vector<dsl::TraceRecord>& trace) {
   for (const dsl::TraceRecord& record : trace) out << dsl::FormatTraceRecord(record) << "\n";
 }
 
+ScopedStopSignals::ScopedStopSignals(void (*handler)(int)) {
+  struct sigaction action {};
+  action.sa_handler = handler;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, &previous_int_);
+  sigaction(SIGTERM, &action, &previous_term_);
+}
+
+ScopedStopSignals::~ScopedStopSignals() {
+  sigaction(SIGINT, &previous_int_, nullptr);
+  sigaction(SIGTERM, &previous_term_, nullptr);
+}
+
 }  // namespace sortie::app

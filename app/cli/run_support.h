@@ -2,6 +2,8 @@
 // with every input error reported (file, location, what was expected) before anything runs.
 #pragma once
 
+#include <signal.h>
+
 #include <boost/program_options/variables_map.hpp>
 #include <iosfwd>
 #include <memory>
@@ -75,5 +77,18 @@ bool ResumedOverrides(const std::vector<CampaignParameter>& recorded, std::int64
                       std::ostream& err, dsl::CheckOptions* options);
 
 void PrintTrace(std::ostream& out, const std::vector<dsl::TraceRecord>& trace);
+
+// Installs `handler` for SIGINT and SIGTERM while it lives; restores the previous handlers.
+class ScopedStopSignals {
+ public:
+  explicit ScopedStopSignals(void (*handler)(int));
+  ~ScopedStopSignals();
+  ScopedStopSignals(const ScopedStopSignals&) = delete;
+  ScopedStopSignals& operator=(const ScopedStopSignals&) = delete;
+
+ private:
+  struct sigaction previous_int_ {};
+  struct sigaction previous_term_ {};
+};
 
 }  // namespace sortie::app

@@ -40,6 +40,13 @@ add_test(NAME Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/merge_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals PROPERTIES TIMEOUT 600)
+# Issue 15, item 6: --engine msm for a mission not in missions/, compiled on demand with the real
+# compiler into a temporary XDG_CACHE_HOME (the suite's one real machine compile, ~30-90 s).
+add_test(NAME MsmOnDemand.CompilesOnceCachesMatchesInterpAndRefusesABrokenCompiler
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/msm_on_demand_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(MsmOnDemand.CompilesOnceCachesMatchesInterpAndRefusesABrokenCompiler
+                     PROPERTIES TIMEOUT 900 LABELS "compile;slow")
 add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_exit_codes_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")

@@ -264,8 +264,10 @@ int NotBuiltYet(const CommandContext& context, const char* name, const char* iss
 void AddEngineOptions(boost::program_options::options_description& options) {
   options.add_options()("engine",
                         boost::program_options::value<std::string>()->default_value("interp"),
-                        "state-machine engine: interp (any mission) or msm (the Boost.MSM "
-                        "machine compiled in for a shipped mission)")(
+                        "state-machine engine: interp (any mission) or msm (the generated "
+                        "Boost.MSM machine: compiled in for missions/, else compiled on demand "
+                        "with $SORTIE_CXX, $CXX or c++ and cached in $XDG_CACHE_HOME/sortie/msm; "
+                        "docs/engine.md)")(
       "events", boost::program_options::value<std::string>(),
       "operator event script: lines like `at 3.5 s Takeoff` or `on enter Hovering "
       "PositionGoal(x: 1 m, y: 0 m, z: 1 m, yaw: 0 rad)` (docs/engine.md)");

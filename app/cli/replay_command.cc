@@ -36,6 +36,7 @@ int ReplayCommand(const CommandContext& context) {
   }
   const std::string db_path = values["db"].as<std::string>();
   ReplayOptions replay_options;
+  replay_options.progress = &context.err;
   if (values.count("realtime")) {
     replay_options.realtime_factor = values["realtime"].as<double>();
     if (!(replay_options.realtime_factor > 0.0) || replay_options.realtime_factor > 1000.0) {

@@ -291,6 +291,15 @@ int RunCommand(const CommandContext& context) {
                 << "results\n";
     return kExitUsage;
   }
+  // --engine msm for a mission not compiled in: its machine is compiled (or taken from the
+  // cache) now, once for every worker, and a failure exits 2 before any trial.
+  if (*engine == EngineKind::kMsm) {
+    std::string error;
+    if (!PrepareMsmMachine(*loaded.check.result.model, &context.err, &error)) {
+      context.err << "sortie run: --engine msm: " << error << "\n";
+      return kExitUsage;
+    }
+  }
   if (values.count("hardware")) {
     return RunOnHardware(values["hardware"].as<std::string>(), mission_path, loaded, values,
                          context);

@@ -1,11 +1,12 @@
 // `sortie test SCENARIO...`: mission unit tests (docs/scenarios.md). Every scenario of every file
-// runs on the interpreter and, when the mission is compiled in, on its Boost.MSM machine; every
+// runs on the interpreter and, when the mission is compiled in, on its Boost.MSM machine (with
+// `--engine msm`, a machine compiled on demand for any mission, app/trials/msm_on_demand.h); every
 // expectation prints PASS or FAIL, a failure shows the trace around it, diverging engines are a
 // failure, and the last line is `N passed, N failed`. `--format junit` writes one JUnit document
 // on stdout instead (the summary line then goes to stderr). Exit 0 all passed, 1 any failed, 2
 // usage or bad input: an unreadable or malformed scenario file, a scenario naming what the
 // mission lacks, a mission that does not check, a bad `--set`, or `--engine msm` for a mission
-// with no machine.
+// whose machine cannot be compiled (no compiler, a failed compile).
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -40,7 +41,8 @@ std::string ScenarioLabel(const dsl::Scenario& scenario) {
 int TestCommand(const CommandContext& context) {
   po::options_description options("options");
   options.add_options()("engine", po::value<std::string>()->default_value("both"),
-                        "interp, msm, or both (msm only where the mission is compiled in)")(
+                        "interp, msm, or both; msm compiles the mission's machine on demand when it "
+                        "is not compiled in (docs/engine.md), both runs msm only where it is")(
       "format", po::value<std::string>()->default_value("text"),
       "text (one line per expectation) or junit (a JUnit XML document on stdout)")(
       "scenario", po::value<std::vector<std::string>>(), "scenario files");
@@ -111,10 +113,11 @@ int TestCommand(const CommandContext& context) {
     if (engine_choice != "msm") engines.push_back(EngineKind::kInterpreter);
     if (engine_choice != "interp") {
       std::string why;
-      if (FindCompiledMachine(model, &why) != nullptr) {
+      if (FindCompiledMachine(model, &why) != nullptr ||
+          (engine_choice == "msm" && PrepareMsmMachine(model, &context.err, &why) != nullptr)) {
         engines.push_back(EngineKind::kMsm);
       } else if (engine_choice == "msm") {
-        // Asked for an engine this sortie cannot give the mission: a usage error, not a FAIL.
+        // No compiler, or a failed compile: a usage error, not a FAIL.
         context.err << "sortie test: " << path << ": --engine msm: " << why << "\n";
         input_error = true;
         continue;

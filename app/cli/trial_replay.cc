@@ -8,6 +8,7 @@
 
 #include "app/cli/campaign_content.h"
 #include "app/cli/run_support.h"
+#include "app/trials/engine_registry.h"
 #include "app/trials/source_hash.h"
 #include "app/trials/trial_runner.h"
 
@@ -170,6 +171,13 @@ ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campa
     report.problem = "this sortie has no engine '" + campaign.engine + "' or tracker '" +
                      campaign.controller + "'";
     return report;
+  }
+  if (*engine == EngineKind::kMsm) {  // a mission not compiled in: compiled on demand
+    std::string error;
+    if (!PrepareMsmMachine(*loaded.check.result.model, options.progress, &error)) {
+      report.problem = "--engine msm: " + error;
+      return report;
+    }
   }
   TrialSetup setup;
   setup.model = &*loaded.check.result.model;

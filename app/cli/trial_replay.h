@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,8 @@ struct ReplayOptions {
   // to attach, or null. The watcher lives until the replay returns.
   std::function<std::unique_ptr<TrialWatcher>(const dsl::MissionModel&, const dsl::Vocabulary&)>
       make_watcher;
+  // Where a machine compiled on demand for an msm campaign reports its compile (or null).
+  std::ostream* progress = nullptr;
 };
 
 ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campaign_id,

@@ -1,6 +1,7 @@
 #include "app/trials/engine_registry.h"
 
 #include "app/trials/msm_machine_table.h"
+#include "app/trials/msm_on_demand.h"
 #include "dsl/msm_generator.h"
 
 namespace sortie::app {
@@ -23,14 +24,17 @@ std::vector<std::string> CompiledMissionNames() {
 
 const dsl::CompiledMachine* FindCompiledMachine(const dsl::MissionModel& model,
                                                 std::string* error) {
+  const std::string fingerprint = dsl::ModelFingerprint(model);
+  if (const dsl::CompiledMachine* loaded = LoadedOnDemandMachine(model.name, fingerprint)) {
+    return loaded;
+  }
   for (const dsl::CompiledMachine* machine : CompiledMachineTable()) {
     if (model.name != machine->mission) continue;
-    const std::string fingerprint = dsl::ModelFingerprint(model);
     if (fingerprint == machine->fingerprint) return machine;
     if (error) {
       *error = "the compiled machine of mission '" + model.name + "' is stale (built from " +
                machine->fingerprint + ", the mission is now " + fingerprint +
-               "): rebuild sortie, or use --engine interp";
+               ") and none was compiled on demand: rebuild sortie, or use --engine interp";
     }
     return nullptr;
   }
@@ -40,9 +44,17 @@ const dsl::CompiledMachine* FindCompiledMachine(const dsl::MissionModel& model,
       names += (names.empty() ? "" : ", ") + name;
     *error = "mission '" + model.name +
              "' is not compiled into this sortie (compiled: " + (names.empty() ? "none" : names) +
-             "); --engine msm needs a mission from missions/ at build time, or use --engine interp";
+             ") and none was compiled on demand; `sortie run/test --engine msm` compile it, or use "
+             "--engine interp";
   }
   return nullptr;
+}
+
+const dsl::CompiledMachine* PrepareMsmMachine(const dsl::MissionModel& model, std::ostream* progress,
+                                              std::string* error) {
+  if (const dsl::CompiledMachine* machine = FindCompiledMachine(model, nullptr)) return machine;
+  const auto loaded = LoadOnDemandMachine(model, MsmEnvironment::FromProcess(), progress, error);
+  return loaded ? loaded->machine : nullptr;
 }
 
 std::unique_ptr<dsl::Engine> MakeEngine(EngineKind kind, const dsl::MissionModel& model,

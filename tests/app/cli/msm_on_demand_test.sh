@@ -79,7 +79,9 @@ before=$(stat -c '%i %Y' "$library")
 ! grep -qF "$compiling" "$dir/msm.err" || fail "the cached library was compiled again"
 [ "$(stat -c '%i %Y' "$library")" = "$before" ] || fail "the cached library was rewritten"
 grep -q "Landed --Takeoff--> TakingOff" "$dir/msm.trace" || fail "no trace: $(head "$dir/msm.trace")"
-diff "$dir/interp.trace" "$dir/msm.trace" > "$dir/diff" ||
+# The trace and the summary, less the wall time and the database's name.
+same_run() { grep -v -e ' s wall$' -e '^  logged ' "$1"; }
+diff <(same_run "$dir/interp.trace") <(same_run "$dir/msm.trace") > "$dir/diff" ||
   fail "msm and interp traces differ: $(head -20 "$dir/diff")"
 "$sortie" replay --db "$dir/msm.db" --trial 0 > "$dir/replay.out" 2> "$dir/replay.err" ||
   fail "replay of the msm campaign: $(cat "$dir/replay.out" "$dir/replay.err")"

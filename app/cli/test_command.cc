@@ -40,9 +40,10 @@ std::string ScenarioLabel(const dsl::Scenario& scenario) {
 
 int TestCommand(const CommandContext& context) {
   po::options_description options("options");
-  options.add_options()("engine", po::value<std::string>()->default_value("both"),
-                        "interp, msm, or both; msm compiles the mission's machine on demand when it "
-                        "is not compiled in (docs/engine.md), both runs msm only where it is")(
+  options.add_options()(
+      "engine", po::value<std::string>()->default_value("both"),
+      "interp, msm, or both; msm compiles the mission's machine on demand when it "
+      "is not compiled in (docs/engine.md), both runs msm only where it is")(
       "format", po::value<std::string>()->default_value("text"),
       "text (one line per expectation) or junit (a JUnit XML document on stdout)")(
       "scenario", po::value<std::vector<std::string>>(), "scenario files");

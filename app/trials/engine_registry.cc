@@ -50,8 +50,8 @@ const dsl::CompiledMachine* FindCompiledMachine(const dsl::MissionModel& model,
   return nullptr;
 }
 
-const dsl::CompiledMachine* PrepareMsmMachine(const dsl::MissionModel& model, std::ostream* progress,
-                                              std::string* error) {
+const dsl::CompiledMachine* PrepareMsmMachine(const dsl::MissionModel& model,
+                                              std::ostream* progress, std::string* error) {
   if (const dsl::CompiledMachine* machine = FindCompiledMachine(model, nullptr)) return machine;
   const auto loaded = LoadOnDemandMachine(model, MsmEnvironment::FromProcess(), progress, error);
   return loaded ? loaded->machine : nullptr;

@@ -30,8 +30,8 @@ const dsl::CompiledMachine* FindCompiledMachine(const dsl::MissionModel& model, 
 // For `--engine msm`: FindCompiledMachine's machine, else the one compiled on demand (cached, or
 // compiled now with progress lines on `progress`) and loaded. nullptr with `error` when that fails
 // (no compiler, a failed compile: see LoadOnDemandMachine); the commands then exit 2.
-const dsl::CompiledMachine* PrepareMsmMachine(const dsl::MissionModel& model, std::ostream* progress,
-                                              std::string* error);
+const dsl::CompiledMachine* PrepareMsmMachine(const dsl::MissionModel& model,
+                                              std::ostream* progress, std::string* error);
 
 // Names of the missions with a compiled machine, for messages.
 std::vector<std::string> CompiledMissionNames();

@@ -102,8 +102,7 @@ ProcessResult RunProcess(const fs::path& executable, const std::vector<std::stri
   posix_spawn_file_actions_init(&actions);
   int pipe_fds[2] = {-1, -1};
   if (log != nullptr) {
-    posix_spawn_file_actions_addopen(&actions, 1, log->c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 1, log->c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
   } else {
     if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
@@ -250,7 +249,8 @@ std::map<std::string, Loaded>& LoadedLibraries() {
 // rename onto libmachine.so still keeps half-written files out of reach).
 class FileLock {
  public:
-  explicit FileLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+  explicit FileLock(const fs::path& path)
+      : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
     if (fd_ >= 0) {
       while (::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
       }
@@ -333,8 +333,8 @@ std::optional<OnDemandMachine> LoadOnDemandMachine(const dsl::MissionModel& mode
 
   // The compiler and its identity (part of the key, so a new compiler means a new library).
   const MsmCompiler compiler = MsmCompilerFromEnvironment(environment);
-  const std::string from = compiler.origin == "default" ? "the default C++ compiler"
-                                                        : "$" + compiler.origin;
+  const std::string from =
+      compiler.origin == "default" ? "the default C++ compiler" : "$" + compiler.origin;
   const std::string set_it =
       " (install g++, or set SORTIE_CXX or CXX to a C++17 compiler; or use --engine interp)";
   std::string why;
@@ -396,16 +396,15 @@ std::optional<OnDemandMachine> LoadOnDemandMachine(const dsl::MissionModel& mode
     }
     std::vector<std::string> argv = compiler.command;
     for (const std::string& flag : MsmCompileFlags()) argv.push_back(flag);
-    for (const std::string& arg :
-         {std::string("-I"), (dir / "include").string(), std::string("-o"), temporary.string(),
-          (dir / "machine.cc").string()}) {
+    for (const std::string& arg : {std::string("-I"), (dir / "include").string(), std::string("-o"),
+                                   temporary.string(), (dir / "machine.cc").string()}) {
       argv.push_back(arg);
     }
     if (progress) {
       *progress << "sortie: compiling the Boost.MSM machine of mission '" << model.name
                 << "' (fingerprint " << fingerprint << ", none compiled in) with "
                 << compiler.command.front() << " into " << dir.string()
-                << " — once; this takes about a minute\n"
+                << " (once; this takes up to a minute)\n"
                 << std::flush;
     }
     const auto start = std::chrono::steady_clock::now();
@@ -416,11 +415,10 @@ std::optional<OnDemandMachine> LoadOnDemandMachine(const dsl::MissionModel& mode
       fs::remove(temporary, ignore);
       *error = "compiling the Boost.MSM machine of mission '" + model.name + "' failed: " +
                Quoted({compiler.command.front(), "...", (dir / "machine.cc").string()}) + " " +
-               (compile.spawn_error != 0 ? std::string("could not start: ") +
-                                               std::strerror(compile.spawn_error)
-                                         : Ended(compile)) +
-               "; the compiler's first errors:" + FirstErrors(log) + "\nfull log: " +
-               log.string();
+               (compile.spawn_error != 0
+                    ? std::string("could not start: ") + std::strerror(compile.spawn_error)
+                    : Ended(compile)) +
+               "; the compiler's first errors:" + FirstErrors(log) + "\nfull log: " + log.string();
       return std::nullopt;
     }
     fs::rename(temporary, library, made);

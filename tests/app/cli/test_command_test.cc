@@ -1,10 +1,13 @@
 // `sortie test` (issue 15): every scenario of a multi-scenario file runs and is reported by name,
-// `--format junit` writes one JUnit document, scenario-file errors and an impossible
-// `--engine msm` are bad input (exit 2, never a FAIL with exit 1), `--set` reaches the mission.
+// `--format junit` writes one JUnit document, scenario-file errors and an `--engine msm` whose
+// machine cannot be compiled are bad input (exit 2, never a FAIL with exit 1), `--set` reaches the
+// mission.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -146,11 +149,39 @@ TEST_F(TestCommandTest, AMalformedScenarioFileExitsTwo) {
   EXPECT_NE(run.err.find("bad.scenario:2:"), std::string::npos) << run.err;
 }
 
-TEST_F(TestCommandTest, EngineMsmForAMissionWithoutAMachineRefusesWithExitTwo) {
+// Sets an environment variable for one test and restores it.
+class ScopedVariable {
+ public:
+  ScopedVariable(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    ::setenv(name, value.c_str(), 1);
+  }
+  ~ScopedVariable() {
+    if (old_) {
+      ::setenv(name_, old_->c_str(), 1);
+    } else {
+      ::unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// `--engine msm` compiles a machine on demand (tests/app/cli/msm_on_demand_test.sh does that for
+// real); a machine that cannot be compiled — here, no compiler — refuses the file.
+TEST_F(TestCommandTest, EngineMsmForAMissionWhoseMachineCannotBeCompiledRefusesWithExitTwo) {
   const std::string file = Write("two.scenario", kTwoScenarios);
+  const ScopedVariable cache("XDG_CACHE_HOME", (dir_ / "cache").string());
+  const ScopedVariable no_sortie_cxx("SORTIE_CXX", "");
+  const ScopedVariable compiler("CXX", (dir_ / "no-such-c++").string());
   const CommandRun run = SortieTest({file, "--engine", "msm"});
   EXPECT_EQ(run.code, kExitUsage) << run.out;
-  EXPECT_NE(run.err.find("--engine msm"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("--engine msm: the C++ compiler '" + (dir_ / "no-such-c++").string() +
+                         "' ($CXX) cannot be run"),
+            std::string::npos)
+      << run.err;
   EXPECT_EQ(run.out.find("FAIL"), std::string::npos) << run.out;
 }
 

@@ -42,8 +42,8 @@ dsl::MissionModel NotCompiledIn() {
 // An executable shell script standing in for the compiler.
 fs::path FakeCompiler(const TempDirectory& dir, const std::string& body) {
   const fs::path path = dir / "fake-c++";
-  WriteBytes(path, "#!/bin/sh\nif [ \"$1\" = --version ]; then echo 'fake c++ 1.0'; exit 0; fi\n" +
-                       body);
+  WriteBytes(path,
+             "#!/bin/sh\nif [ \"$1\" = --version ]; then echo 'fake c++ 1.0'; exit 0; fi\n" + body);
   ::chmod(path.c_str(), 0755);
   return path;
 }
@@ -99,7 +99,8 @@ TEST(MsmOnDemand, TheKeyChangesWithTheMissionTheFingerprintAndTheCompiler) {
 }
 
 TEST(MsmOnDemand, TheLibraryIsCompiledAgainstTheHooksHeaderOfThisBuildWithItsAbiFlags) {
-  EXPECT_EQ(MsmHooksHeaderText(), FileBytes(fs::path(SORTIE_SOURCE_DIR) / "dsl/interpreter_hooks.h"));
+  EXPECT_EQ(MsmHooksHeaderText(),
+            FileBytes(fs::path(SORTIE_SOURCE_DIR) / "dsl/interpreter_hooks.h"));
   const std::vector<std::string>& flags = MsmCompileFlags();
   for (const char* flag : {"-std=c++17", "-fPIC", "-shared", "-DNDEBUG"}) {
     EXPECT_NE(std::find(flags.begin(), flags.end(), flag), flags.end()) << flag;
@@ -122,8 +123,9 @@ TEST(MsmOnDemand, AMissingCompilerIsAClearErrorAndNothingIsCached) {
   environment.sortie_cxx = "no-such-compiler-anywhere";
   error.clear();
   EXPECT_FALSE(LoadOnDemandMachine(NotCompiledIn(), environment, nullptr, &error).has_value());
-  EXPECT_NE(error.find("'no-such-compiler-anywhere' ($SORTIE_CXX) cannot be run: not found on PATH"),
-            std::string::npos)
+  EXPECT_NE(
+      error.find("'no-such-compiler-anywhere' ($SORTIE_CXX) cannot be run: not found on PATH"),
+      std::string::npos)
       << error;
 }
 
@@ -144,9 +146,10 @@ TEST(MsmOnDemand, AFailedCompileShowsTheCompilersFirstErrorsAndTheLogAndLeavesNo
   TempDirectory dir("msm_failed_compile");
   MsmEnvironment environment = EnvironmentWithCache(dir / "cache");
   environment.sortie_cxx =
-      FakeCompiler(dir, "echo 'machine.cc:3:1: note: starting' >&2\n"
-                        "echo 'machine.cc:4:2: error: boost/msm/back/state_machine.hpp: No such "
-                        "file or directory' >&2\nexit 1\n")
+      FakeCompiler(dir,
+                   "echo 'machine.cc:3:1: note: starting' >&2\n"
+                   "echo 'machine.cc:4:2: error: boost/msm/back/state_machine.hpp: No such "
+                   "file or directory' >&2\nexit 1\n")
           .string();
   std::ostringstream progress;
   std::string error;

@@ -294,7 +294,7 @@ MsmCompiler MsmCompilerFromEnvironment(const MsmEnvironment& environment) {
   if (environment.cxx && !SplitWords(*environment.cxx).empty()) {
     return {SplitWords(*environment.cxx), "CXX"};
   }
-  return {{"c++"}, "default"};
+  return {{std::string(MsmDefaultCompiler())}, "default"};
 }
 
 std::string MsmLibraryKey(std::string_view mission, std::string_view fingerprint,

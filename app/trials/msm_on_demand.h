@@ -22,8 +22,9 @@
 // /usr/include). The compiler must use the running binary's C++ library (libstdc++): g++ or clang++
 // with libstdc++.
 //
-// Compiler: $SORTIE_CXX, else $CXX, else `c++`; split at white space (so `ccache g++` works),
-// found on PATH when it has no '/'.
+// Compiler: $SORTIE_CXX, else $CXX, else `c++` (in a sanitizer build, the compiler that built
+// sortie, whose sanitizer runtime the library must share); split at white space (so `ccache g++`
+// works), found on PATH when it has no '/'.
 //
 // Concurrency: a process compiles a library at most once (a process-wide mutex; campaign workers
 // of --jobs N wait for it). Processes sharing a cache take an exclusive flock on the key's `lock`
@@ -68,6 +69,9 @@ MsmCompiler MsmCompilerFromEnvironment(const MsmEnvironment& environment);
 
 // The flags every on-demand library is compiled with (fixed at build time, see above).
 const std::vector<std::string>& MsmCompileFlags();
+
+// The compiler used when neither SORTIE_CXX nor CXX names one (fixed at build time, see above).
+std::string_view MsmDefaultCompiler();
 
 // The text of dsl/interpreter_hooks.h as this binary was compiled with it.
 std::string_view MsmHooksHeaderText();

@@ -75,7 +75,8 @@ TEST(MsmOnDemand, TheCacheFollowsTheXdgRules) {
 
 TEST(MsmOnDemand, SortieCxxThenCxxThenCPlusPlus) {
   MsmEnvironment environment;
-  EXPECT_EQ(MsmCompilerFromEnvironment(environment).command, std::vector<std::string>{"c++"});
+  EXPECT_EQ(MsmCompilerFromEnvironment(environment).command,
+            std::vector<std::string>{std::string(MsmDefaultCompiler())});
   EXPECT_EQ(MsmCompilerFromEnvironment(environment).origin, "default");
   environment.cxx = "  ";  // blank: as if unset
   EXPECT_EQ(MsmCompilerFromEnvironment(environment).origin, "default");

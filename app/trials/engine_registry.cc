@@ -34,7 +34,8 @@ const dsl::CompiledMachine* FindCompiledMachine(const dsl::MissionModel& model,
     if (error) {
       *error = "the compiled machine of mission '" + model.name + "' is stale (built from " +
                machine->fingerprint + ", the mission is now " + fingerprint +
-               ") and none was compiled on demand: rebuild sortie, or use --engine interp";
+               ") and none was compiled on demand; `sortie run/test --engine msm` compile it "
+               "(docs/engine.md), or use --engine interp";
     }
     return nullptr;
   }

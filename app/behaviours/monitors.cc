@@ -63,9 +63,13 @@ bool MocapLost(BehaviourContext& c, const Arguments& a, const dsl::BehaviourCall
 
 bool Landed(BehaviourContext& c, const Arguments& a, const dsl::BehaviourCall&, double, Raised&) {
   const double height = a.Number("height");
-  const hw::AutopilotState state = c.robot().autopilot().State();
-  return state.mode == hw::FlightMode::kLanded ||
-         (c.Height() < height && std::abs(c.robot().vehicle().velocity.z()) < 0.05);
+  const RobotSystem& robot = c.robot();
+  // Only fresh data puts the vehicle on the ground (issue 18): not the last landed state of an
+  // autopilot that stopped answering (a lost link), nor a pose dead-reckoned across a dropout.
+  if (robot.autopilot().Status().health == hw::DriverHealth::kNotResponding) return false;
+  const hw::AutopilotState state = robot.autopilot().State();
+  return state.mode == hw::FlightMode::kLanded || (robot.vehicle_valid() && c.Height() < height &&
+                                                   std::abs(robot.vehicle().velocity.z()) < 0.05);
 }
 
 bool TrackingLost(BehaviourContext& c, const Arguments& a, const dsl::BehaviourCall& call,

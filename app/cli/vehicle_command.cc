@@ -19,6 +19,7 @@
 #include "app/console/console_server.h"
 #include "app/hardware/vehicle_server.h"
 #include "hw/dynamixel/dynamixel_config.h"
+#include "world/simulation.h"
 #include "world/world_file.h"
 
 namespace sortie::app {
@@ -244,6 +245,23 @@ int VehicleCommand(const CommandContext& context) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     context.out << "sortie vehicle: stopped after " << clock.Now() << " s\n";
+    context.out << "sortie vehicle: camera sent " << server.camera_frames_sent()
+                << " frames as LANDING_TARGET, " << server.marker_sightings_sent()
+                << " marker sightings\n";
+    // Where the packages rest, as the vehicle's physics has it (the simulated truth, which the
+    // flying sortie cannot see).
+    const world::Simulation& simulation = server.hardware().simulation();
+    for (int i = 0; i < simulation.package_count(); ++i) {
+      const world::Package& package = world.packages[static_cast<std::size_t>(i)];
+      const auto slot = simulation.PackageSlot(i);
+      context.out << "sortie vehicle: package " << package.name << " (marker " << package.marker_id
+                  << "): "
+                  << (!slot ? std::string("in no slot")
+                      : *slot == package.destination_slot
+                          ? "placed in its slot " + std::to_string(*slot)
+                          : "in slot " + std::to_string(*slot) + ", not its destination")
+                  << "\n";
+    }
     if (!link.empty()) {
       context.out << "sortie vehicle: servo bus served " << server.ServoBusSummary() << "\n";
       std::error_code error;

@@ -13,6 +13,9 @@
 #include <vector>
 
 #include "world/toml_support.h"
+#ifdef SORTIE_HAVE_CAMERA
+#include "hw/camera/camera_config.h"
+#endif
 
 namespace sortie::app {
 namespace {
@@ -283,6 +286,14 @@ HardwareConfig ReadHardwareConfig(std::string_view text, const std::string& sour
     auto arm_gripper = hw::dynamixel::ParseArmGripperConfig(root, problems);
     if (problems.size() == before) config.arm_gripper = std::move(arm_gripper);
   }
+#ifdef SORTIE_HAVE_CAMERA
+  if (read_devices && config.has_camera) {
+    const hw::camera::CameraConfig camera = hw::camera::ParseCameraConfig(root, problems);
+    config.camera =
+        HardwareConfig::Camera{camera.source, camera.tracker.camera_in_body,
+                               camera.tracker.frame_timeout_s, camera.tracker.forget_after_s};
+  }
+#endif
   std::stable_sort(problems.begin(), problems.end(),
                    [](const hw::ConfigProblem& a, const hw::ConfigProblem& b) {
                      return std::tie(a.line, a.column) < std::tie(b.line, b.column);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -62,7 +63,18 @@ struct HardwareConfig {
   // [arm] and [gripper] (hw/dynamixel/dynamixel_config.h), read when either table is present.
   bool has_arm = false;
   bool has_gripper = false;
-  bool has_camera = false;  // [camera]: checked by `sortie check --hardware`; not flown yet
+  bool has_camera = false;  // [camera] present
+  // [camera] as read (hw/camera/camera_config.h; only when sortie is built with OpenCV): the
+  // source, the mounting and the tracker's timeouts. `source = "mavlink"` is the camera path over
+  // the autopilot's link (LANDING_TARGET, hw/mavlink/marker_targets.h), the one that is flown;
+  // a device source is checked but not flown yet (docs/hardware.md).
+  struct Camera {
+    std::string source;
+    Eigen::Isometry3d camera_in_body = Eigen::Isometry3d::Identity();
+    double frame_timeout_s = 0.5;
+    double forget_after_s = 1.0;
+  };
+  std::optional<Camera> camera;
   std::optional<hw::dynamixel::ArmGripperConfig> arm_gripper;
 };
 

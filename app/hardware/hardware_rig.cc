@@ -72,11 +72,27 @@ HardwareRig::HardwareRig(const HardwareConfig& config,
   }
   if (!config.has_arm) description << ", no arm";
   if (!config.has_gripper) description << ", no gripper";
-  description << ", no camera";
+  if (config.camera && config.camera->source == "mavlink") {
+    camera_ =
+        std::make_unique<hw::mavlink::LandingTargetTracker>(hw::mavlink::LandingTargetTrackerConfig{
+            config.camera->camera_in_body, config.camera->frame_timeout_s,
+            config.camera->forget_after_s});
+    autopilot_->set_landing_target_handler(
+        [camera = camera_.get()](const hw::mavlink::LandingTarget& target, double now) {
+          camera->OnLandingTarget(target, now);
+        });
+    drivers_.tracker = camera_.get();
+    description << ", camera mavlink LANDING_TARGET";
+  } else if (config.has_camera) {
+    description << ", camera " << (config.camera ? config.camera->source : "") << " not flown";
+  } else {
+    description << ", no camera";
+  }
   description_ = description.str();
   drivers_.poll = [this](double now) {
     if (arm_) arm_->Poll(now);
     if (gripper_) gripper_->Poll(now);
+    if (camera_) camera_->SetTime(now);
   };
 }
 

@@ -13,6 +13,7 @@
 #include "hw/dynamixel/dynamixel_arm.h"
 #include "hw/dynamixel/dynamixel_gripper.h"
 #include "hw/dynamixel/servo_bus.h"
+#include "hw/mavlink/marker_targets.h"
 #include "hw/mavlink/mavlink_autopilot.h"
 
 namespace sortie::app {
@@ -52,8 +53,10 @@ class AbsentTracker final : public hw::Tracker {
 class HardwareRig {
  public:
   // Takes the connected autopilot; opens the servo bus and connects the arm and gripper when
-  // configured. On failure (a port that cannot be opened, a servo that does not answer or is the
-  // wrong model) error() says which device and why, and nothing was powered.
+  // configured; with [camera] source = "mavlink" the tracker is a LandingTargetTracker fed by the
+  // autopilot's link (the vehicle's vision companion). On failure (a port that cannot be opened, a
+  // servo that does not answer or is the wrong model) error() says which device and why, and
+  // nothing was powered.
   HardwareRig(const HardwareConfig& config,
               std::unique_ptr<hw::mavlink::MavlinkAutopilot> autopilot,
               const hw::mavlink::Clock& clock);
@@ -75,6 +78,7 @@ class HardwareRig {
   AbsentArm absent_arm_;
   AbsentGripper absent_gripper_;
   AbsentTracker absent_tracker_;
+  std::unique_ptr<hw::mavlink::LandingTargetTracker> camera_;  // [camera] source = "mavlink"
   HardwareDrivers drivers_;
   std::string error_;
   std::string description_;

@@ -96,8 +96,13 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   };
   TrialTraceBuffer buffer;
   TeeTrace trace(buffer, setup.live_trace);
+  std::string first_refusal;  // the vehicle's first refusal of the control sequence
   const auto take_link_records = [&] {
     for (const hw::mavlink::LinkRecord& record : autopilot.TakeRecords()) {
+      if (record.refusal && record.kind == hw::mavlink::LinkRecord::Kind::kControl &&
+          first_refusal.empty()) {
+        first_refusal = record.text;
+      }
       trace.Record(LinkRecordNote(record));
     }
   };
@@ -129,7 +134,8 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   int last_state = engine->state();
   bool flew = false;
   double safe_since = start;
-  std::optional<double> stop_since;  // when `stop` was first seen
+  std::optional<double> stop_since;       // when `stop` was first seen
+  std::optional<double> link_lost_since;  // when the driver last turned not responding
   TrialEnding ending;
   bool ended = false;
 
@@ -168,6 +174,12 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
       if (setup.watcher != nullptr) {
         setup.watcher->OnTick(HardwareTick{now, *engine, robot, drivers});
       }
+      const bool responding = autopilot.Status().health != hw::DriverHealth::kNotResponding;
+      if (responding) {
+        link_lost_since.reset();
+      } else if (!link_lost_since) {
+        link_lost_since = now;
+      }
       const hw::AutopilotState state = autopilot.State();
       flew = flew || state.mode != hw::FlightMode::kLanded;
       const int machine_state = engine->state();
@@ -185,6 +197,13 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
           ending.end = TrialEnd::kTimeout;
           ended = true;
         }
+      } else if (link_lost_since && now - *link_lost_since >= setup.link_loss_limit_s) {
+        outcome.link_lost = true;
+        trace.Record(Note(now, "hardware_link_lost",
+                          "no vehicle heartbeat for " + Seconds(now - *link_lost_since) +
+                              ": ending the trial; the vehicle's own failsafe has it"));
+        ending.end = TrialEnd::kTimeout;
+        ended = true;
       } else if (outcome.overridden && flew && on_ground) {
         ending.end = TrialEnd::kSafeWait;  // the pilot landed it
         ended = true;
@@ -278,6 +297,17 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
     result.failure_detail =
         "stopped (Ctrl-C) in state " + result.final_state +
         (outcome.landed_safely ? "; landed and disarmed" : "; NOT landed and disarmed");
+  } else if (outcome.link_lost) {
+    result.outcome = TrialOutcome::kFailure;
+    result.failure_mode = "link_lost";
+    result.failure_detail =
+        "vehicle heartbeat lost in state " + result.final_state +
+        (outcome.landed_safely ? "; on the ground and disarmed"
+                               : "; left to the vehicle's failsafe, NOT confirmed landed");
+  }
+  if (result.outcome != TrialOutcome::kSuccess && !first_refusal.empty()) {
+    result.failure_detail +=
+        (result.failure_detail.empty() ? "" : "; ") + std::string("the vehicle: ") + first_refusal;
   }
   result.trace = buffer.Take();
   std::stable_sort(

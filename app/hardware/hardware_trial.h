@@ -17,8 +17,12 @@
 // most `land_timeout_s` for the vehicle to be on the ground and disarmed. After a pilot's override
 // sortie commands nothing: the pilot has the vehicle, and the trial ends on the ground or on stop.
 //
+// A link lost for link_loss_limit_s also ends the trial (failure mode `link_lost`): sortie can
+// command nothing, and the vehicle's own failsafe has it.
+//
 // What happened is a TrialResult as in simulation, with the driver's link records (ACKs,
-// refusals, STATUSTEXT, overrides, link events) and the safe-state steps as trace notes. Packages
+// refusals, STATUSTEXT, overrides, link events) and the safe-state steps as trace notes. A
+// failure's detail names the vehicle's first refusal (arming, mode), if any. Packages
 // cannot be observed on hardware: the picks come from the behaviours' notes (PicksFromTrace) and
 // none is counted placed; a mission that declares outcomes gets its verdict from them.
 #pragma once
@@ -85,6 +89,9 @@ struct HardwareTrialSetup {
   const std::atomic<bool>* stop = nullptr;  // set asynchronously (SIGINT); may be null
   double abort_grace_s = 3.0;    // after stop: time for the abort event to reach a safe state
   double land_timeout_s = 60.0;  // after stop (or an airborne end): time to land and disarm
+  // The vehicle's heartbeat lost this long (after the trial started): the trial ends, failure
+  // mode `link_lost`; the vehicle is left to its own data-link-loss failsafe.
+  double link_loss_limit_s = 5.0;
   HardwareTrialWatcher* watcher = nullptr;  // not owned; its operator is live (no safe-wait end)
   dsl::TraceSink* live_trace = nullptr;     // not owned; every trace record as it happens
 };
@@ -93,6 +100,7 @@ struct HardwareTrialResult {
   TrialResult result;
   bool interrupted = false;   // `stop` ended it
   bool overridden = false;    // a pilot took over
+  bool link_lost = false;     // the vehicle's heartbeat was lost for link_loss_limit_s
   bool landed_safely = true;  // on the ground and disarmed at the end (or a pilot has it)
 };
 

@@ -1,7 +1,9 @@
 #include "app/hardware/vehicle_server.h"
 
 #include <sstream>
+
 #include <stdexcept>
+#include "hw/mavlink/marker_targets.h"
 
 namespace sortie::app {
 
@@ -23,6 +25,31 @@ VehicleServer::VehicleServer(world::WorldDescription world, std::uint64_t seed,
                                                              hardware_.autopilot(), config);
   endpoint_->misbehaviour().refuse_arming = behaviour_.refuse_arming;
   endpoint_->misbehaviour().refuse_mode = behaviour_.refuse_mode;
+  for (const hw::sim::MarkerInWorld& marker : hardware_.sim_tracker().MarkersInWorld()) {
+    marker_sizes_[marker.id] = marker.size_m;
+  }
+}
+
+void VehicleServer::SendCameraFrame() {
+  hw::sim::SimTracker& tracker = hardware_.sim_tracker();
+  const double frame_s = tracker.Status().last_update_s;
+  if (!(frame_s > last_camera_frame_s_)) return;  // no new frame (or the camera is stopped)
+  last_camera_frame_s_ = frame_s;
+  ++camera_frames_sent_;
+  bool any = false;
+  const Eigen::Isometry3d camera_in_body = tracker.CameraInBody();
+  for (const hw::TrackedMarker& marker : tracker.Output().markers) {
+    if (marker.age_s > 1e-9) continue;  // not seen in this frame: the receiver ages it
+    const auto size = marker_sizes_.find(marker.id);
+    const auto target = hw::mavlink::LandingTargetFromMarker(
+        marker.id, marker.pose_in_camera, camera_in_body,
+        size == marker_sizes_.end() ? 0.0 : size->second, frame_s);
+    if (!target) continue;
+    endpoint_->SendLandingTarget(*target);
+    ++marker_sightings_sent_;
+    any = true;
+  }
+  if (!any) endpoint_->SendLandingTarget(hw::mavlink::EmptyFrameLandingTarget(frame_s));
 }
 
 void VehicleServer::Step() {
@@ -32,6 +59,7 @@ void VehicleServer::Step() {
   while (hardware_.time() + 0.5 * step <= target) {
     hardware_.Step();
     if (bridge_) bridge_->Step();
+    SendCameraFrame();
   }
   endpoint_->Poll();
 

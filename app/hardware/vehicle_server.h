@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,7 +41,10 @@ class VehicleServer {
                 hw::sim::SimHardwareConfig hardware_config = {},
                 const hw::sim::FaultScenario& faults = {}, VehicleBehaviour behaviour = {});
 
-  // Advances the simulation to the clock's time (whole world steps) and polls the endpoint.
+  // Advances the simulation to the clock's time (whole world steps) and polls the endpoint. Each
+  // frame of the simulated camera (hw/sim/sim_tracker.h: the camera model's projected, noisy
+  // markers, occlusion and camera faults included) goes out as it is taken, as LANDING_TARGET
+  // messages (hw/mavlink/marker_targets.h): the vehicle's vision companion.
   void Step();
   // Issue 19: serves the simulated arm and gripper as DYNAMIXEL Protocol 2.0 servos on a
   // pseudo-terminal (hw/dynamixel/sim_bus_bridge.h), with the IDs, zero pulses and directions of
@@ -56,6 +60,9 @@ class VehicleServer {
 
   hw::mavlink::VehicleEndpoint& endpoint() { return *endpoint_; }
   hw::sim::SimHardware& hardware() { return hardware_; }
+  // Camera frames sent as LANDING_TARGET, and the marker sightings in them.
+  std::uint64_t camera_frames_sent() const { return camera_frames_sent_; }
+  std::uint64_t marker_sightings_sent() const { return marker_sightings_sent_; }
 
  private:
   const hw::mavlink::Clock& clock_;
@@ -68,6 +75,11 @@ class VehicleServer {
   std::optional<double> offboard_since_s_;  // clock time of the first OFFBOARD
   bool overridden_ = false;
   hw::DriverHealth reported_health_ = hw::DriverHealth::kOk;
+  void SendCameraFrame();
+  std::map<int, double> marker_sizes_;  // id -> side, m
+  double last_camera_frame_s_ = -1.0;   // simulation time of the last frame sent
+  std::uint64_t camera_frames_sent_ = 0;
+  std::uint64_t marker_sightings_sent_ = 0;
 };
 
 }  // namespace sortie::app

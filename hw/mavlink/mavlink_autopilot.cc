@@ -144,6 +144,10 @@ void MavlinkAutopilot::Handle(const ReceivedMessage& received) {
   }
   if (target_system_ == 0 || received.header.system_id != target_system_) return;
 
+  if (const auto* target = std::get_if<LandingTarget>(&received.message)) {
+    if (landing_target_handler_) landing_target_handler_(*target, now);
+    return;
+  }
   const FrameConvention& frames = config_.frames;
   if (const auto* attitude = std::get_if<Attitude>(&received.message)) {
     const Eigen::Vector3d euler =

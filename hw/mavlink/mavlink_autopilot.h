@@ -33,6 +33,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -140,6 +141,11 @@ class MavlinkAutopilot final : public Autopilot, public PoseSource {
   std::uint64_t override_count() const { return override_count_; }
 
   Link& link() { return link_; }
+  // Every LANDING_TARGET from the vehicle's system (the camera path: hw/mavlink/marker_targets.h)
+  // is handed to `handler` with the receive time; none by default.
+  void set_landing_target_handler(std::function<void(const LandingTarget&, double)> handler) {
+    landing_target_handler_ = std::move(handler);
+  }
 
  private:
   enum class Purpose { kArm, kDisarm, kSetOffboard, kSetHold, kLand, kTakeoff };
@@ -209,6 +215,7 @@ class MavlinkAutopilot final : public Autopilot, public PoseSource {
   std::uint64_t override_count_ = 0;
   bool override_pending_ = false;
   bool takeoff_on_grant_ = false;  // ArduPilot: NAV_TAKEOFF once GUIDED is confirmed
+  std::function<void(const LandingTarget&, double)> landing_target_handler_;
 };
 
 }  // namespace sortie::hw::mavlink

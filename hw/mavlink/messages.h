@@ -468,6 +468,43 @@ struct BatteryStatus {
   }
 };
 
+struct LandingTarget {
+  static constexpr std::uint32_t kId = 149;
+  static constexpr std::string_view kName = "LANDING_TARGET";
+  static constexpr std::uint8_t kCrcExtra = 200;
+  std::uint64_t time_usec = 0;  // us, the frame's capture time
+  float angle_x = 0.0f;         // rad, offset from the image centre
+  float angle_y = 0.0f;
+  float distance = 0.0f;  // m
+  float size_x = 0.0f;    // rad
+  float size_y = 0.0f;
+  std::uint8_t target_num = 0;  // the target's id
+  std::uint8_t frame = 0;       // MAV_FRAME of x, y, z, q
+  float x = 0.0f;               // m, in `frame`
+  float y = 0.0f;
+  float z = 0.0f;
+  std::array<float, 4> q{};  // w, x, y, z: the target's orientation in `frame`
+  std::uint8_t type = 0;     // LANDING_TARGET_TYPE
+  std::uint8_t position_valid = 0;
+  static constexpr auto Fields() {
+    using M = LandingTarget;
+    return std::tuple{BaseField("time_usec", &M::time_usec),
+                      BaseField("angle_x", &M::angle_x),
+                      BaseField("angle_y", &M::angle_y),
+                      BaseField("distance", &M::distance),
+                      BaseField("size_x", &M::size_x),
+                      BaseField("size_y", &M::size_y),
+                      BaseField("target_num", &M::target_num),
+                      BaseField("frame", &M::frame),
+                      ExtensionField("x", &M::x),
+                      ExtensionField("y", &M::y),
+                      ExtensionField("z", &M::z),
+                      ExtensionField("q", &M::q),
+                      ExtensionField("type", &M::type),
+                      ExtensionField("position_valid", &M::position_valid)};
+  }
+};
+
 struct ExtendedSysState {
   static constexpr std::uint32_t kId = 245;
   static constexpr std::string_view kName = "EXTENDED_SYS_STATE";
@@ -506,7 +543,7 @@ using SortieMessages =
     MessageList<Heartbeat, SysStatus, ScaledImu, Attitude, AttitudeQuaternion, LocalPositionNed,
                 CommandLong, CommandAck, SetAttitudeTarget, AttitudeTarget,
                 SetPositionTargetLocalNed, PositionTargetLocalNed, HighresImu, BatteryStatus,
-                ExtendedSysState, Statustext>;
+                LandingTarget, ExtendedSysState, Statustext>;
 using AnyMessage = SortieMessages::Variant;
 
 // ---- Layout facts derived from the field lists ----------------------------------------------

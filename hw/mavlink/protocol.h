@@ -50,6 +50,8 @@ inline constexpr std::uint8_t kSeverityInfo = 6;
 
 // MAV_FRAME_LOCAL_NED; POSITION_TARGET_TYPEMASK and ATTITUDE_TARGET_TYPEMASK bits.
 inline constexpr std::uint8_t kFrameLocalNed = 1;
+inline constexpr std::uint8_t kFrameBodyFrd = 12;                // MAV_FRAME_BODY_FRD
+inline constexpr std::uint8_t kLandingTargetVisionFiducial = 2;  // LANDING_TARGET_TYPE
 inline constexpr std::uint16_t kIgnorePosition = 1 | 2 | 4;
 inline constexpr std::uint16_t kIgnoreVelocity = 8 | 16 | 32;
 inline constexpr std::uint16_t kIgnoreAcceleration = 64 | 128 | 256;

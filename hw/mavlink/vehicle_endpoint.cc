@@ -268,6 +268,11 @@ void VehicleEndpoint::Say(std::uint8_t severity, std::string_view text) {
   link_.Send(message);
 }
 
+void VehicleEndpoint::SendLandingTarget(const LandingTarget& target) {
+  if (misbehaviour_.drop_link) return;
+  link_.Send(target);
+}
+
 void VehicleEndpoint::SendHeartbeat() {
   Heartbeat heartbeat;
   heartbeat.type = kTypeQuadrotor;

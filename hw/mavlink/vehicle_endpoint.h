@@ -71,6 +71,9 @@ class VehicleEndpoint {
   void SimulatePilotModeChange();
   // A STATUSTEXT from the vehicle (what its own monitors say: a sensor or power failure).
   void Announce(std::uint8_t severity, std::string_view text) { Say(severity, text); }
+  // A camera frame's LANDING_TARGET (hw/mavlink/marker_targets.h), sent at once; nothing while
+  // the link is dropped.
+  void SendLandingTarget(const LandingTarget& target);
 
   bool armed() const { return armed_; }
   VehicleMode mode() const { return mode_; }

@@ -1,8 +1,7 @@
 // `sortie run --hardware` flying against `sortie vehicle`, both as real processes over real UDP on
-// 127.0.0.1, on the wall clock (issue 18). The mission is the short tests/app/hardware/data/
-// hop.mission (take off, one position goal, hover, land: about 20 s of flight), not the
-// pick-and-place: the camera has no network path to the simulated vehicle (docs/hardware.md,
-// "Not done").
+// 127.0.0.1, on the wall clock (issue 18). Most tests fly the short tests/app/hardware/data/
+// hop.mission (take off, one position goal, hover, land: about 20 s of flight); one flies the
+// pick-and-place mission in a one-package world with the camera over MAVLink (about 70 s).
 //
 // Wall time is the behaviour under test here. Every wait is bounded and waits on a condition (a
 // process exiting, a line in its output); the vehicle runs with --duration so that it ends even
@@ -329,9 +328,19 @@ TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
   EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
   EXPECT_NE(run->out().find("vehicle          on the ground, disarmed"), std::string::npos);
   EXPECT_TRUE(ReadMark().has_value());
-  // Not asserted: the verdict. Today the mission's machine still walks TakingOff -> (timeout)
-  // Hovering -> Landing -> Down on the ground and the trial is "success", exit 0, though nothing
-  // flew (reported to the lead as an issue 18 defect).
+  // The verdict: the take-off timed out on the ground, so the mission took its declared failure
+  // (NotFlown, takeoff_refused), the detail names the vehicle's refusal, and the run exits 1.
+  EXPECT_EQ(*code, 1) << run->out();
+  EXPECT_EQ(trial.result.outcome, TrialOutcome::kFailure);
+  EXPECT_NE(run->out().find("ended            final in NotFlown"), std::string::npos)
+      << run->out();
+  EXPECT_EQ(trial.result.failure_mode, "takeoff_refused");
+  EXPECT_NE(trial.result.failure_detail.find("the vehicle: " + refusal), std::string::npos)
+      << trial.result.failure_detail;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "TakingOff --NoTakeoff--> NotFlown"));
+  EXPECT_FALSE(HasRecord(trial.result, Kind::kFired, "--> Down"));
+  EXPECT_NE(run->out().find("hardware trial: failure (takeoff_refused)"), std::string::npos)
+      << run->out();
 }
 
 // Mode refused: sortie disarms the vehicle it armed on the ground; the refusal is recorded.
@@ -365,17 +374,26 @@ TEST_F(HardwareRunTest, ARefusedOffboardModeIsRecordedAndSortieDisarmsWhatItArme
   EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
   EXPECT_NE(run->out().find("vehicle          on the ground, disarmed"), std::string::npos);
   EXPECT_TRUE(ReadMark().has_value());
-  // Not asserted: the verdict ("success", exit 0 today, as for a refused arming).
+  // The verdict, as for a refused arming: failure takeoff_refused naming the mode refusal, exit 1.
+  EXPECT_EQ(*code, 1) << run->out();
+  EXPECT_EQ(trial.result.outcome, TrialOutcome::kFailure);
+  EXPECT_NE(run->out().find("ended            final in NotFlown"), std::string::npos)
+      << run->out();
+  EXPECT_EQ(trial.result.failure_mode, "takeoff_refused");
+  EXPECT_NE(trial.result.failure_detail.find("the vehicle: " + refusal), std::string::npos)
+      << trial.result.failure_detail;
+  EXPECT_FALSE(HasRecord(trial.result, Kind::kFired, "--> Down"));
 }
 
 // The radio link cut for good in flight: the driver reports the vehicle not responding within
-// 2.5 s of the cut (a `link` record), commands are rejected_not_responding, the vehicle is left to
-// its own data-link-loss failsafe, and the trial, ended by --max-time while airborne, is recorded
-// as a failure that says the vehicle was not confirmed landed.
+// 2.5 s of the cut (a `link` record), commands are rejected_not_responding, nothing believes the
+// stale estimate (the mission never reaches Down: `landed` needs fresh telemetry), and after 5 s
+// without a heartbeat the trial ends, failure mode link_lost, the vehicle left to its own
+// data-link-loss failsafe and recorded as not confirmed landed; exit 1.
 TEST_F(HardwareRunTest, ALinkLostInFlightIsRecordedAndTheVehicleIsLeftToItsFailsafe) {
   constexpr double kCutAfter = 2.0;  // s after the first OFFBOARD
   auto vehicle = StartVehicle({"--drop-link-after", "2"});
-  auto run = StartRun({}, "15");
+  auto run = StartRun({}, "60");
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
   EXPECT_EQ(*code, 1) << run->out() << run->err();
@@ -398,6 +416,17 @@ TEST_F(HardwareRunTest, ALinkLostInFlightIsRecordedAndTheVehicleIsLeftToItsFails
   EXPECT_FALSE(ConfirmedLanded(trial.result)) << run->out();
   EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "not on the ground and disarmed")) << run->out();
   EXPECT_TRUE(ReadMark().has_value());
+  EXPECT_EQ(trial.result.failure_mode, "link_lost") << trial.result.failure_detail;
+  EXPECT_NE(trial.result.failure_detail.find("NOT confirmed landed"), std::string::npos)
+      << trial.result.failure_detail;
+  const auto* ended = FindRecord(trial.result, Kind::kNote, "ending the trial");
+  ASSERT_NE(ended, nullptr) << run->out();
+  EXPECT_EQ(ended->event, "hardware_link_lost");
+  EXPECT_GE(ended->time - lost->time, 5.0 - 0.1) << run->out();  // link_loss_limit_s after the loss
+  EXPECT_LT(trial.result.sim_time, 60.0) << "ended by the link loss, not by --max-time";
+  EXPECT_FALSE(HasRecord(trial.result, Kind::kFired, "--> Down")) << run->out();
+  EXPECT_NE(run->out().find("hardware trial: failure (link_lost)"), std::string::npos)
+      << run->out();
 }
 
 // --monitor on a hardware run (issue 20): the console serves the live mission, and the operator's
@@ -483,6 +512,85 @@ TEST_F(HardwareRunTest, FliesWithTheArmAndGripperOverDynamixelOnTheVehiclesServo
   EXPECT_EQ(out.find("SYNC_READ 0,", summary), std::string::npos) << out;
   EXPECT_EQ(out.find("SYNC_WRITE 0\n", summary), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(fs::symlink_status(servo))) << "the vehicle removes its link";
+}
+
+// Issue 18's must-show: the pick-and-place mission itself (missions/pick_place.mission, unchanged)
+// flown through `sortie vehicle` and the MAVLink driver over loopback UDP on the wall clock, in
+// the one-package warehouse (tests/app/hardware/data/one_package.toml: about 70 s of flight).
+// The autopilot over MAVLink, the arm and gripper over DYNAMIXEL on the vehicle's pty, and the
+// camera over MAVLink: the vehicle's simulated camera (projected, noisy markers, occlusion) sends
+// each frame as LANDING_TARGET and sortie's LandingTargetTracker reads them ([camera] source =
+// "mavlink"). The package is placed twice over: sortie's verdict (`success when all_placed`, from
+// what the robot observed releasing it in its slot) and the vehicle's own physics, which the
+// vehicle prints at exit and which sortie never sees.
+TEST_F(HardwareRunTest, FliesPickAndPlaceWithTheCameraOverMavlinkAndPlacesThePackage) {
+  const std::string world =
+      std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/one_package.toml";
+  const fs::path servo = dir_ / "servo";
+  std::ofstream(dir_ / "robot.toml", std::ios::app)
+      << "[arm]\nport = \"" << servo.string()
+      << "\"\nbaud_rate = 1000000\nresponse_timeout_ms = 200\n[gripper]\n"
+         "[camera]\nsource = \"mavlink\"\n";
+  std::vector<std::string> vehicle_args = {"vehicle",
+                                           "--world",
+                                           world,
+                                           "--endpoint",
+                                           "udpout://127.0.0.1:" + std::to_string(port_),
+                                           "--duration",
+                                           "200",
+                                           "--servo-bus",
+                                           servo.string(),
+                                           "--arm-config",
+                                           (dir_ / "robot.toml").string()};
+  Process vehicle(vehicle_args, dir_ / "vehicle.out", dir_ / "vehicle.err");
+  ASSERT_TRUE(vehicle.WaitOutput("servo bus on /dev/", std::chrono::seconds(30)))
+      << vehicle.out() << vehicle.err();
+  Process run({"run", std::string(SORTIE_SOURCE_DIR) + "/missions/pick_place.mission", "--world",
+               world, "--hardware", (dir_ / "robot.toml").string(), "--db",
+               (dir_ / "trials.db").string(), "--max-time", "150"},
+              dir_ / "run.out", dir_ / "run.err");
+  const auto code = run.WaitExit(std::chrono::seconds(170));
+  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run.out() << run.err();
+  EXPECT_EQ(*code, 0) << run.out() << run.err();
+  EXPECT_NE(run.out().find("hardware trial: success"), std::string::npos) << run.out();
+  vehicle.Signal(SIGINT);
+  ASSERT_TRUE(vehicle.WaitExit(std::chrono::seconds(30)).has_value());
+
+  // The verdict and the trace.
+  const StoredTrial trial = ReadTrial();
+  EXPECT_EQ(trial.result.outcome, TrialOutcome::kSuccess) << trial.result.failure_detail;
+  EXPECT_NE(run.out().find("ended            final in Sorted"), std::string::npos) << run.out();
+  using Kind = dsl::TraceRecord::Kind;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "computer control granted (PX4 OFFBOARD)"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "WaitingForPackage --PackageFound--> PrePick"))
+      << run.out();
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Pick --Picked--> PostPickWaypoint"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Place --Completed--> PostPlaceWaypoint"));
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Landing --Completed--> Sorted"));
+  EXPECT_TRUE(ConfirmedLanded(trial.result)) << run.out();
+  ASSERT_EQ(trial.result.picks.size(), 1u);
+  EXPECT_EQ(trial.result.picks[0].object_marker, 1);
+  EXPECT_TRUE(trial.result.picks[0].place_time.has_value());
+
+  // The hardware trial's row: the file, its text, and the drivers, the camera among them.
+  const auto mark = ReadMark();
+  ASSERT_TRUE(mark.has_value()) << "not marked as a hardware trial";
+  EXPECT_EQ(mark->hardware_text, ReadFile(dir_ / "robot.toml"));
+  EXPECT_NE(mark->drivers.find("autopilot mavlink:udp://127.0.0.1:"), std::string::npos);
+  EXPECT_NE(mark->drivers.find("arm dynamixel " + servo.string()), std::string::npos);
+  EXPECT_NE(mark->drivers.find("camera mavlink LANDING_TARGET"), std::string::npos)
+      << mark->drivers;
+
+  // The vehicle's side: its camera frames went out with marker sightings, and its physics has
+  // the package resting in its destination slot.
+  const std::string out = vehicle.out();
+  const std::size_t camera = out.find("sortie vehicle: camera sent ");
+  ASSERT_NE(camera, std::string::npos) << out;
+  EXPECT_GT(std::stoll(out.substr(camera + 28)), 1000) << out;  // ~30 Hz for a minute
+  EXPECT_EQ(out.find(" 0 marker sightings", camera), std::string::npos) << out;
+  EXPECT_NE(out.find("sortie vehicle: package package_1 (marker 1): placed in its slot 1"),
+            std::string::npos)
+      << out;
 }
 
 // `sortie vehicle --monitor` (issue 20): the vehicle's own live health, pose and scene on the

@@ -10,6 +10,7 @@
 #include <functional>
 #include <string>
 
+#include "hw/mavlink/marker_targets.h"
 #include "hw/mavlink/vehicle_endpoint.h"
 
 namespace sortie::hw::mavlink {
@@ -446,6 +447,38 @@ TEST_F(MavlinkLoopbackTest, ArduPilotDialectUsesGuidedAndTakesOffWithNavTakeoff)
       << AllRecords();
   EXPECT_EQ(autopilot_.takeoffs, 1);
   EXPECT_NEAR(autopilot_.State().vehicle.position.z(), 1.0, 1e-6);
+}
+
+// The camera path: the vehicle's LANDING_TARGET frames reach the driver's handler and a
+// LandingTargetTracker over the real socket; a cut link stops them and the tracker turns blind.
+TEST_F(MavlinkLoopbackTest, LandingTargetsReachTheTrackerAndStopWithTheLink) {
+  LandingTargetTracker tracker({});
+  driver_->set_landing_target_handler(
+      [&](const LandingTarget& target, double now) { tracker.OnLandingTarget(target, now); });
+  ASSERT_TRUE(RunUntil([&] { return driver_->Status().ok(); }, 2.0));
+  Eigen::Isometry3d in_camera = Eigen::Isometry3d::Identity();
+  in_camera.translation() = Eigen::Vector3d(0.05, -0.02, 0.7);
+  for (int frame = 0; frame < 10; ++frame) {
+    vehicle_->SendLandingTarget(
+        *LandingTargetFromMarker(4, in_camera, Eigen::Isometry3d::Identity(), 0.05, clock_.Now()));
+    RunFor(0.03);
+  }
+  tracker.SetTime(clock_.Now());
+  EXPECT_EQ(tracker.messages(), 10u);
+  const TrackedMarker* marker = tracker.Output().Find(4);
+  ASSERT_NE(marker, nullptr);
+  EXPECT_LT((marker->pose_in_camera.translation() - in_camera.translation()).norm(), 1e-6);
+  EXPECT_TRUE(tracker.Output().healthy);
+
+  vehicle_->misbehaviour().drop_link = true;
+  for (int frame = 0; frame < 30; ++frame) {
+    vehicle_->SendLandingTarget(EmptyFrameLandingTarget(clock_.Now()));
+    RunFor(0.03);
+  }
+  tracker.SetTime(clock_.Now());
+  EXPECT_EQ(tracker.messages(), 10u);
+  EXPECT_FALSE(tracker.Output().healthy);
+  EXPECT_EQ(tracker.Status().health, DriverHealth::kNotResponding);
 }
 
 TEST(MavlinkEndpointTest, MalformedEndpointsSayWhatWasExpected) {

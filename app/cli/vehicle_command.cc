@@ -206,15 +206,13 @@ int VehicleCommand(const CommandContext& context) {
           channels.push_back(channel);
         }
       }
-      console::ConsoleServer* server_view = nullptr;
+      // The handler runs on the server's thread, which Start() begins after `monitor` is set;
+      // `monitor` outlives the server's thread (a pointer local to this block would not).
       monitor = std::make_unique<console::ConsoleServer>(
           server_options, channels,
-          [&server_view](std::uint64_t client, const console::ClientChannel&, const std::string&) {
-            if (server_view != nullptr) {
-              server_view->SendStatus(client, 2, "refused: sortie vehicle takes no events");
-            }
+          [&monitor](std::uint64_t client, const console::ClientChannel&, const std::string&) {
+            if (monitor) monitor->SendStatus(client, 2, "refused: sortie vehicle takes no events");
           });
-      server_view = monitor.get();
       if (const std::string why = monitor->Start(); !why.empty()) {
         context.err << "sortie vehicle: --monitor: " << why << "\n";
         return kExitUsage;

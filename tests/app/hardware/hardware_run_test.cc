@@ -304,8 +304,9 @@ TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeCo
 // says sortie then does.
 //
 // Arming refused: the vehicle stays disarmed; the refusal is recorded with the ACK result and the
-// vehicle's STATUSTEXT and printed as it happens; sortie never holds control, so its commands are
-// rejected_no_computer_control; the trial is recorded as a hardware trial.
+// vehicle's STATUSTEXT and printed as it happens; sortie never holds control; the take-off times
+// out on the ground and the mission ends in its declared failure; the trial is recorded as a
+// hardware trial.
 TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
   auto vehicle = StartVehicle({"--refuse-arming"});
   auto run = StartRun();
@@ -324,7 +325,6 @@ TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
   EXPECT_FALSE(
       HasRecord(trial.result, Kind::kNote, "MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_ACCEPTED"));
   EXPECT_FALSE(HasRecord(trial.result, Kind::kNote, "computer control granted"));
-  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "rejected_no_computer_control")) << run->out();
   EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
   EXPECT_NE(run->out().find("vehicle          on the ground, disarmed"), std::string::npos);
   EXPECT_TRUE(ReadMark().has_value());
@@ -332,8 +332,7 @@ TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
   // (NotFlown, takeoff_refused), the detail names the vehicle's refusal, and the run exits 1.
   EXPECT_EQ(*code, 1) << run->out();
   EXPECT_EQ(trial.result.outcome, TrialOutcome::kFailure);
-  EXPECT_NE(run->out().find("ended            final in NotFlown"), std::string::npos)
-      << run->out();
+  EXPECT_NE(run->out().find("ended            final in NotFlown"), std::string::npos) << run->out();
   EXPECT_EQ(trial.result.failure_mode, "takeoff_refused");
   EXPECT_NE(trial.result.failure_detail.find("the vehicle: " + refusal), std::string::npos)
       << trial.result.failure_detail;
@@ -370,18 +369,17 @@ TEST_F(HardwareRunTest, ARefusedOffboardModeIsRecordedAndSortieDisarmsWhatItArme
       nullptr)
       << run->out();
   EXPECT_FALSE(HasRecord(trial.result, Kind::kNote, "computer control granted"));
-  EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "rejected_no_computer_control")) << run->out();
   EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
   EXPECT_NE(run->out().find("vehicle          on the ground, disarmed"), std::string::npos);
   EXPECT_TRUE(ReadMark().has_value());
   // The verdict, as for a refused arming: failure takeoff_refused naming the mode refusal, exit 1.
   EXPECT_EQ(*code, 1) << run->out();
   EXPECT_EQ(trial.result.outcome, TrialOutcome::kFailure);
-  EXPECT_NE(run->out().find("ended            final in NotFlown"), std::string::npos)
-      << run->out();
+  EXPECT_NE(run->out().find("ended            final in NotFlown"), std::string::npos) << run->out();
   EXPECT_EQ(trial.result.failure_mode, "takeoff_refused");
   EXPECT_NE(trial.result.failure_detail.find("the vehicle: " + refusal), std::string::npos)
       << trial.result.failure_detail;
+  EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "TakingOff --NoTakeoff--> NotFlown"));
   EXPECT_FALSE(HasRecord(trial.result, Kind::kFired, "--> Down"));
 }
 

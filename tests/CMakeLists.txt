@@ -17,6 +17,9 @@ endforeach()
 file(GLOB _app_hardware_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/app/hardware/*_test.cc")
 sortie_test(app_hardware_tests SOURCES ${_app_hardware_tests} DEPS sortie_app_hardware sortie_app_robot
                                 sortie_console)
+if(TARGET sortie_hw_camera)  # [camera] is read only with OpenCV (issue 18's camera path)
+  target_compile_definitions(app_hardware_tests PRIVATE SORTIE_TEST_HAVE_CAMERA=1)
+endif()
 
 # Issue 19: the DYNAMIXEL driver against the simulated servo bus on a pty, and the ArUco camera.
 file(GLOB _dynamixel_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hw/dynamixel/*_test.cc")

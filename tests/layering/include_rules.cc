@@ -167,7 +167,7 @@ const std::vector<Rule>& Rules() {
       // The MAVLink driver sees the interfaces of hw/, never hw/sim/ or world/.
       {"hw/mavlink",
        {"base/", "controllers/", "hw/mavlink/", "hw/autopilot.h", "hw/pose_source.h",
-        "hw/driver_status.h"},
+        "hw/driver_status.h", "hw/tracker.h"},  // tracker.h: LANDING_TARGET (issue 18)
        true,
        false,
        false,

@@ -6,6 +6,10 @@
 #include <cmath>
 #include <numbers>
 
+#ifndef SORTIE_TEST_HAVE_CAMERA
+#define SORTIE_TEST_HAVE_CAMERA 0
+#endif
+
 namespace sortie::app {
 namespace {
 
@@ -116,6 +120,26 @@ contact_servo_id = 9
 TEST(HardwareConfigTest, AnArmProblemIsAnErrorWithItsLine) {
   const std::string error = ErrorOf(std::string(kValid) + "[arm.shoulder]\nid = 300\n");
   EXPECT_THAT(error, ::testing::StartsWith("robot.toml:16:6: arm.shoulder.id: "));
+}
+
+// Issue 18: [camera] source = "mavlink" is the camera path over the autopilot's link; its mounting
+// and timeouts come from the same table (hw/camera/camera_config.h).
+TEST(HardwareConfigTest, ReadsTheCameraTableWithTheMavlinkSource) {
+  if (!SORTIE_TEST_HAVE_CAMERA) GTEST_SKIP() << "built without OpenCV: [camera] is not read";
+  const HardwareConfig config = ParseHardwareConfig(
+      std::string(kValid) +
+          "[camera]\nsource = \"mavlink\"\nframe_timeout_s = 0.25\nforget_after_s = 2.0\n"
+          "camera_in_body_xyz_m = [0.1, 0.0, -0.05]\n",
+      "robot.toml");
+  ASSERT_TRUE(config.camera.has_value());
+  EXPECT_EQ(config.camera->source, "mavlink");
+  EXPECT_DOUBLE_EQ(config.camera->frame_timeout_s, 0.25);
+  EXPECT_DOUBLE_EQ(config.camera->forget_after_s, 2.0);
+  EXPECT_NEAR(config.camera->camera_in_body.translation().z(), -0.05, 1e-12);
+  const std::string error =
+      ErrorOf(std::string(kValid) + "[camera]\nsource = \"mavlink\"\nfps = 30\n");
+  EXPECT_THAT(error, ::testing::HasSubstr("robot.toml:17:"));
+  EXPECT_THAT(error, ::testing::HasSubstr("camera.fps: unknown key"));
 }
 
 }  // namespace

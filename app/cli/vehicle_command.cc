@@ -3,6 +3,8 @@
 // until Ctrl-C or --duration. This is what `sortie run M --hardware sim_vehicle.toml` flies.
 // --faults acts on the simulated vehicle; --pilot-override-after, --drop-link-after,
 // --refuse-arming and --refuse-mode make it misbehave as a real one can (docs/hardware.md).
+// Its simulated camera's frames go out as LANDING_TARGET (hw/mavlink/marker_targets.h); at exit
+// it prints the frames sent and where each package rests by its physics.
 #include <atomic>
 #include <cmath>
 #include <csignal>

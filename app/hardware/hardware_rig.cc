@@ -84,7 +84,8 @@ HardwareRig::HardwareRig(const HardwareConfig& config,
     drivers_.tracker = camera_.get();
     description << ", camera mavlink LANDING_TARGET";
   } else if (config.has_camera) {
-    description << ", camera " << (config.camera ? config.camera->source : "") << " not flown";
+    description << ", camera "
+                << (config.camera ? config.camera->source + " not flown" : "not read (no OpenCV)");
   } else {
     description << ", no camera";
   }

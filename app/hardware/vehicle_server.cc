@@ -1,8 +1,8 @@
 #include "app/hardware/vehicle_server.h"
 
 #include <sstream>
-
 #include <stdexcept>
+
 #include "hw/mavlink/marker_targets.h"
 
 namespace sortie::app {
@@ -35,6 +35,7 @@ void VehicleServer::SendCameraFrame() {
   const double frame_s = tracker.Status().last_update_s;
   if (!(frame_s > last_camera_frame_s_)) return;  // no new frame (or the camera is stopped)
   last_camera_frame_s_ = frame_s;
+  if (endpoint_->misbehaviour().drop_link) return;  // a cut radio carries no frames either
   ++camera_frames_sent_;
   bool any = false;
   const Eigen::Isometry3d camera_in_body = tracker.CameraInBody();

@@ -8,6 +8,9 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
 
 #include "base/check.h"
 #include "world/aerodynamics.h"
@@ -77,6 +80,23 @@ void HashBytes(std::uint64_t& hash, const void* data, std::size_t size) {
 }
 
 void HashDouble(std::uint64_t& hash, double value) { HashBytes(hash, &value, sizeof(value)); }
+
+// Flush-to-zero and denormals-are-zero for the duration of one Bullet step (x86 SSE), restoring
+// the caller's floating-point mode after. A robot hovering level at rest leaves hinge impulses and
+// velocities decaying into subnormal numbers, which the CPU handles ~100x slower: measured, the
+// quadrotor and arm alone took 110 us per 1 ms step instead of 6 us (world_bench
+// BM_WarehouseStep, tests/peer/mujoco's BM_BulletRobot). Deterministic like any other mode; a
+// trial that never meets a subnormal is unchanged bit for bit.
+class ScopedFlushDenormals {
+ public:
+#if defined(__SSE2__)
+  ScopedFlushDenormals() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040u); }  // FTZ | DAZ
+  ~ScopedFlushDenormals() { _mm_setcsr(saved_); }
+
+ private:
+  unsigned saved_;
+#endif
+};
 
 }  // namespace
 
@@ -345,7 +365,25 @@ struct Simulation::Impl {
     return pose;
   }
 
+  // Whether the end effector at `effector` (world) is farther from package `index`'s centre than
+  // any point within `reach` of the package's plate centre: then no plate test can pass. A
+  // conservative, exact early rejection (1 um of slack against rounding), so that the per-step
+  // plate tests cost nothing for the packages far from the gripper.
+  bool BeyondPlate(int index, const Eigen::Vector3d& effector, double reach) const {
+    const Package& package = world.packages[static_cast<std::size_t>(index)];
+    const Eigen::Vector3d centre =
+        FromBullet(packages[static_cast<std::size_t>(index)]->getWorldTransform().getOrigin());
+    const double bound = package.plate_in_package.translation().norm() + reach + 1e-6;
+    return (effector - centre).squaredNorm() > bound * bound;
+  }
+
   bool WithinTolerance(int index) const {
+    const RobotDescription& robot = world.robot;
+    if (BeyondPlate(index, EndEffector().translation(),
+                    std::hypot(std::max(0.005, robot.attach_perpendicular_tolerance),
+                               robot.attach_parallel_tolerance))) {
+      return false;
+    }
     const Package& package = world.packages[static_cast<std::size_t>(index)];
     const Eigen::Isometry3d plate =
         FromBullet(packages[static_cast<std::size_t>(index)]->getWorldTransform()) *
@@ -356,7 +394,6 @@ struct Simulation::Impl {
     const double perpendicular = offset.dot(normal);
     const double parallel = (offset - perpendicular * normal).norm();
     const double facing = -effector.linear().col(2).dot(normal);
-    const RobotDescription& robot = world.robot;
     // Slightly behind the plate surface is allowed: contacts penetrate by a few millimetres.
     return perpendicular >= -0.005 && perpendicular <= robot.attach_perpendicular_tolerance &&
            parallel <= robot.attach_parallel_tolerance &&
@@ -582,9 +619,13 @@ struct Simulation::Impl {
 
   bool PlateAgainstGripper() const {
     const RobotDescription& robot = world.robot;
-    const Eigen::Vector3d face_normal = EndEffector().linear().col(2);
+    const Eigen::Isometry3d effector = EndEffector();
+    const Eigen::Vector3d face_normal = effector.linear().col(2);
     for (int i = 0; i < static_cast<int>(packages.size()); ++i) {
       const Package& package = world.packages[static_cast<std::size_t>(i)];
+      if (BeyondPlate(i, effector.translation(), std::hypot(0.005, 0.5 * package.plate_size))) {
+        continue;
+      }
       const auto [perpendicular, parallel] = PlateOffsets(i);
       const Eigen::Vector3d plate_normal =
           (FromBullet(packages[static_cast<std::size_t>(i)]->getWorldTransform()) *
@@ -607,7 +648,10 @@ struct Simulation::Impl {
     body->applyCentralForce(rotation * btVector3(0, 0, applied_thrust) + ToBullet(external_force));
     body->applyTorque(rotation * ToBullet(torque_body));
     const btVector3 velocity_before = body->getLinearVelocity();
-    dynamics->stepSimulation(config.time_step, 0, config.time_step);
+    {
+      const ScopedFlushDenormals flush;
+      dynamics->stepSimulation(config.time_step, 0, config.time_step);
+    }
     ++steps;
     acceleration = FromBullet((body->getLinearVelocity() - velocity_before) / config.time_step);
     CheckMagnet();

@@ -1,11 +1,13 @@
 // Physics and collision benchmarks of world/: ns per physics step of the warehouse scene
-// (quadrotor + arm + four packages, real-time factor as a counter), and clearance of a
-// 100-sample trajectory against the primitive world and against a ~100k-voxel OctoMap.
+// (quadrotor + arm + four packages, the vehicle flying level; real-time factor as a counter), and
+// clearance of a 100-sample trajectory against the primitive world and against a ~100k-voxel
+// OctoMap.
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
 
 #include <cmath>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "world/collision_world.h"
@@ -20,21 +22,55 @@ WorldDescription Warehouse() {
   return LoadWorldFile(std::filesystem::path(SORTIE_SOURCE_DIR) / "missions/worlds/warehouse.toml");
 }
 
-// Hovering with a constant wrench (drifting slowly) and the arm moving: the robot's bodies are
-// active, the packages rest on the table (asleep after two seconds, as in a real trial).
+// The flying vehicle's wrench for one step: thrust equal to the robot's weight and a PD torque
+// holding the body level (20 rad/s, critically damped), as tests/peer/mujoco's LevellingTorque,
+// so that the benchmark measures a vehicle in flight (without it the body tipped over and fell
+// within the first seconds, and the benchmark measured a robot lying on the floor).
+void StepLevelled(Simulation& sim, const WorldDescription& world) {
+  const BodyState state = sim.QuadrotorState();
+  const Eigen::Matrix3d rotation = state.pose.linear();
+  const double inertia = world.robot.body_inertia_diagonal.x();
+  const double frequency = 20.0;  // rad/s
+  const Eigen::Vector3d tilt = rotation.col(2).cross(Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d torque =
+      inertia * (frequency * frequency * tilt - 2.0 * frequency * state.angular_velocity);
+  sim.SetRotorWrench(sim.RobotMass() * world.gravity, rotation.transpose() * torque);
+  sim.Step();
+}
+
+// Checked at the end: the benchmark measured a vehicle in the air, upright, near its start.
+void CheckFlying(benchmark::State& state, const Simulation& sim) {
+  const BodyState body = sim.QuadrotorState();
+  const Eigen::Vector3d offset = body.pose.translation() - Eigen::Vector3d(-1.0, 0.0, 1.2);
+  // The arm's weight off the thrust axis tilts the levelled body a little: it drifts up to ~1 m
+  // between two teleports, never down to the floor.
+  if (offset.norm() > 2.0 || std::abs(offset.z()) > 0.5 || body.pose.linear()(2, 2) < 0.95 ||
+      sim.Crash().crashed) {
+    state.SkipWithError(("the vehicle did not stay in the air near its start: at (" +
+                         std::to_string(body.pose.translation().x()) + ", " +
+                         std::to_string(body.pose.translation().y()) + ", " +
+                         std::to_string(body.pose.translation().z()) + ") m, crash " +
+                         std::to_string(sim.Crash().crashed))
+                            .c_str());
+  }
+  state.counters["height_m"] = body.pose.translation().z();
+}
+
+// Hovering under the levelling wrench with the arm moving (shoulder 0.3 <-> 0.5 rad every 2 s),
+// teleported back to its start every 4 s: the robot's bodies are active, the packages rest on
+// the table (asleep after two seconds, as in a real trial).
 void BM_WarehouseStep(benchmark::State& state) {
-  const WorldDescription world = Warehouse();
-  WorldDescription airborne = world;
-  airborne.start_pose = MakePose({-1.0, 0.0, 1.2});
-  Simulation sim(airborne, {}, 0.3, 0.2);
-  sim.SetRotorWrench(sim.RobotMass() * world.gravity, Eigen::Vector3d::Zero());
+  WorldDescription world = Warehouse();
+  world.start_pose = MakePose({-1.0, 0.0, 1.2});
+  Simulation sim(world, {}, 0.3, 0.2);
   int step = 0;
   for (auto _ : state) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
-    sim.Step();
+    StepLevelled(sim, world);
     ++step;
     if (step % 4000 == 0) sim.SetQuadrotorState({MakePose({-1.0, 0.0, 1.2}), {}, {}});
   }
+  CheckFlying(state, sim);
   state.counters["real_time_factor"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * sim.time_step(), benchmark::Counter::kIsRate);
 }
@@ -47,12 +83,13 @@ void BM_WarehouseStepNoSleeping(benchmark::State& state) {
   SimulationConfig config;
   config.enable_sleeping = false;
   Simulation sim(world, config, 0.3, 0.2);
-  sim.SetRotorWrench(sim.RobotMass() * world.gravity, Eigen::Vector3d::Zero());
   int step = 0;
   for (auto _ : state) {
-    sim.Step();
+    if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
+    StepLevelled(sim, world);
     if (++step % 4000 == 0) sim.SetQuadrotorState({MakePose({-1.0, 0.0, 1.2}), {}, {}});
   }
+  CheckFlying(state, sim);
   state.counters["real_time_factor"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * sim.time_step(), benchmark::Counter::kIsRate);
 }

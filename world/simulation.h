@@ -27,10 +27,12 @@ class OcTree;
 namespace sortie::world {
 
 struct SimulationConfig {
-  // 1 kHz, the finest step the real-time goal allows: contacts of 120-170 g packages on the
-  // table and shelf and the fixed gripper constraint against a 2.4 kg body stay stiff. With 10
+  // 1 kHz: contacts of 120-170 g packages on the table and shelf and the fixed gripper
+  // constraint against a 2.4 kg body stay stiff; a 2 ms step moves the reference trial's approach
+  // by 1 cm at take-off and 16 cm after 10 s, about twice what 1 ms differs from 0.5 ms. With 10
   // solver iterations the chained elbow servo lags its commanded rate by ~6 % (the arm test
-  // fails), so 20.
+  // fails), so 20; 40 fly the same approach within 0.2 mm. Measured in docs/performance.md and
+  // tests/app/trials/physics_accuracy_test.cc.
   double time_step = 1e-3;  // s
   int solver_iterations = 20;
   bool enable_sleeping = true;  // resting packages sleep until touched

@@ -196,6 +196,21 @@ TEST(SimulationTest, TwoRunsWithTheSameInputsGiveIdenticalStateHashes) {
   EXPECT_NE(first, run(1e-6));
 }
 
+// The step flushes subnormal numbers inside Bullet only (docs/performance.md): a robot hovering
+// level at rest stays in the air, and the caller's floating-point mode is back after the step.
+TEST(SimulationTest, AStepAtRestHoversAndLeavesTheCallersSubnormalNumbersAlone) {
+  WorldDescription world = EmptyWorld();
+  world.start_pose = MakePose({0.0, 0.0, 1.5});
+  Simulation sim(world, {}, 0.0, 0.0);
+  HoldController hold;
+  hold.Hold(sim, {0.0, 0.0, 1.5}, 2.0);
+  EXPECT_NEAR(sim.QuadrotorState().pose.translation().z(), 1.5, 0.05);
+  volatile double tiny = 1e-310;  // subnormal
+  volatile double half = tiny * 0.5;
+  EXPECT_GT(half, 0.0) << "flush-to-zero leaked out of Simulation::Step";
+  EXPECT_LT(half, 1e-310);
+}
+
 TEST(SimulationTest, RayCastSeesThePackageMarkerAndTheArmHidesIt) {
   GripFixture fixture;
   const Eigen::Vector3d grasp = fixture.BodyPositionFacingPlate(0, 0.3, 0.0);

@@ -16,6 +16,7 @@ packages=(
   libmujoco-dev  # tests/peer/mujoco: the MuJoCo physics peer of world/ (optional at build time)
   libopencv-dev libopencv-contrib-dev  # hw/camera: VideoCapture, calib3d, cv::aruco (~650 MB)
   graphviz
+  linux-perf  # tests/bench/trial_profile.sh: a trial's CPU breakdown by part (issue 22)
   clang libclang-rt-14-dev  # scripts/sanitize.sh: clang's UBSan build and libFuzzer
   chromium chromium-driver       # tests/peer/console: the browser test (playwright-core)
 )

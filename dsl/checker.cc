@@ -479,9 +479,13 @@ class Checker {
         State& state = model_.states[index];
         if (decl.outcome) CheckOutcome(*file, decl, state);
         if (decl.history) {
-          Error("E044", *file, decl.history_position,
-                "shallow history is not supported yet (state '" + state.name + "')",
-                "remove `history`: entering the composite enters its initial sub-state");
+          if (state.children.empty()) {
+            Error("E044", *file, decl.history_position,
+                  "`history` on state '" + state.name + "', which has no sub-states",
+                  "shallow history belongs to a composite state: one whose body declares states");
+          } else {
+            state.history = true;
+          }
         }
         if (decl.initial) {
           initial_written_[index] = true;

@@ -94,6 +94,19 @@ std::string MissionToDot(const MissionModel& model, const Vocabulary& vocabulary
   const auto cluster_of = [&](int state) {
     return Quote("cluster_state_" + model.states[state].name);
   };
+  // A composite with shallow history holds an H node (UML's history pseudostate): rows that enter
+  // the composite point at it, and it points (dashed) at the initial sub-state of a first entry.
+  const auto history_of = [&](int state) {
+    return is_composite(state) && model.states[state].history;
+  };
+  const auto history_id = [&](int state) { return Quote("__H_" + model.states[state].name); };
+  // Where an edge entering `state` ends, and its lhead attribute (", lhead=..." or "").
+  const auto entry_point = [&](int state, std::string& lhead) {
+    lhead.clear();
+    if (history_of(state)) return history_id(state);
+    if (is_composite(state)) lhead = ", lhead=" + cluster_of(state);
+    return state_id(state);
+  };
 
   std::string out = "digraph " + Quote(model.name) + " {\n";
   out += "  rankdir=TB;\n  newrank=true;\n  compound=true;\n";
@@ -135,6 +148,11 @@ std::string MissionToDot(const MissionModel& model, const Vocabulary& vocabulary
     out += indent + "  label=" + Quote(label) + "; style=\"rounded\"; color=\"#333333\";\n";
     out += indent + "  " + state_id(static_cast<int>(s)) +
            " [shape=point, width=0.05, style=invis, label=\"\"];\n";
+    if (history_of(static_cast<int>(s))) {
+      out += indent + "  " + history_id(static_cast<int>(s)) +
+             " [shape=circle, label=\"H\", width=0.3, height=0.3, fixedsize=true, "
+             "fontsize=10, tooltip=\"shallow history: re-entry resumes the last sub-state\"];\n";
+    }
     for (int child : model.states[s].children) {
       out += state_node(static_cast<std::size_t>(child), indent + "  ");
     }
@@ -186,6 +204,14 @@ std::string MissionToDot(const MissionModel& model, const Vocabulary& vocabulary
     if (home[s] < 0 && model.states[s].parent < 0) out += state_node(s, "  ");
   }
   if (model.initial_state >= 0) out += "  __start -> " + state_id(model.initial_state) + ";\n";
+  for (std::size_t s = 0; s < model.states.size(); ++s) {
+    const int initial = model.states[s].initial_child;
+    if (!history_of(static_cast<int>(s)) || initial < 0) continue;
+    std::string lhead;
+    const std::string to = entry_point(initial, lhead);
+    out += "  " + history_id(static_cast<int>(s)) + " -> " + to +
+           " [style=dashed, label=\"first entry\n\"" + lhead + "];\n";
+  }
 
   // Pseudo-nodes for `any` and `any GROUP` sources.
   std::vector<bool> any_node(group_count + 1, false);
@@ -226,11 +252,10 @@ std::string MissionToDot(const MissionModel& model, const Vocabulary& vocabulary
     if (row.source_kind == Transition::SourceKind::kState && is_composite(row.source)) {
       attributes += ", ltail=" + cluster_of(row.source);
     }
-    if (!row.internal && named_target >= 0 && is_composite(named_target)) {
-      attributes += ", lhead=" + cluster_of(named_target);
-    }
     if (!row.internal) {
-      to = state_id(named_target);
+      std::string lhead;
+      to = entry_point(named_target, lhead);
+      attributes += lhead;
     } else if (row.source_kind == Transition::SourceKind::kState) {
       to = from;
     } else {
@@ -238,11 +263,15 @@ std::string MissionToDot(const MissionModel& model, const Vocabulary& vocabulary
     }
     out += "  " + from + " -> " + to + " [" + attributes + "];\n";
     if (row.retry && row.retry->fallback_state >= 0) {
+      const int fallback = row.retry->declared_fallback >= 0 ? row.retry->declared_fallback
+                                                             : row.retry->fallback_state;
+      std::string lhead;
+      const std::string to_fallback = entry_point(fallback, lhead);
       out +=
-          "  " + from + " -> " + state_id(row.retry->fallback_state) + " [label=" +
+          "  " + from + " -> " + to_fallback + " [label=" +
           Quote(event.name + " after " + std::to_string(row.retry->max_attempts) + " retries\n") +
           ", color=\"" + kRecoveryColour + "\", fontcolor=\"" + kRecoveryColour +
-          "\", style=dotted];\n";
+          "\", style=dotted" + lhead + "];\n";
     }
   }
   out += "}\n";

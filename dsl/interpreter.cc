@@ -60,6 +60,7 @@ Engine::Engine(const MissionModel& model, BehaviourHost& host, MissionClock& clo
       clock_(clock),
       state_entered_at_(model.states.size(), 0.0),
       timeout_raised_(model.states.size(), false),
+      last_child_(model.states.size(), -1),
       counter_of_(model.transitions.size(), -1),
       retry_count_(model.retry_counters.size() + model.transitions.size(), 0),
       retry_rows_from_(model.states.size()),
@@ -324,6 +325,7 @@ void Engine::Process(int event, EventArguments arguments) {
   from_ = state();
   firing_row_ = -1;
   exhausted_row_ = -1;
+  target_leaf_ = -1;
   guard_count_ = 0;
   blocked_rows_.clear();
   if (finished_) {
@@ -370,10 +372,28 @@ bool Engine::TryRow(int transition, bool guard_passed) {
   if (row.retry && counter >= 0 &&
       retry_count_[static_cast<std::size_t>(counter)] >= row.retry->max_attempts) {
     exhausted_row_ = transition;
+    target_leaf_ = EntryLeaf(row.retry->declared_fallback >= 0 ? row.retry->declared_fallback
+                                                               : row.retry->fallback_state);
     return false;
   }
   firing_row_ = transition;
+  target_leaf_ =
+      row.internal ? -1 : EntryLeaf(row.declared_target >= 0 ? row.declared_target : row.target);
   return true;
+}
+
+int Engine::TargetLeaf(int transition, bool fallback) {
+  return transition == (fallback ? exhausted_row_ : firing_row_) ? target_leaf_ : -1;
+}
+
+int Engine::EntryLeaf(int s) const {
+  while (s >= 0) {
+    const State& composite = model_.states[static_cast<std::size_t>(s)];
+    if (composite.children.empty()) return s;
+    const int last = last_child_[static_cast<std::size_t>(s)];
+    s = composite.history && last >= 0 ? last : composite.initial_child;
+  }
+  return s;
 }
 
 bool Engine::TakeExhausted(int transition) { return exhausted_row_ == transition; }
@@ -419,6 +439,8 @@ void Engine::EnterState(int s) {
       x = model_.states[static_cast<std::size_t>(x)].parent;
     state_entered_at_[static_cast<std::size_t>(x)] = now_;
     timeout_raised_[static_cast<std::size_t>(x)] = false;
+    const int parent = model_.states[static_cast<std::size_t>(x)].parent;
+    if (parent >= 0) last_child_[static_cast<std::size_t>(parent)] = x;  // its shallow history
     for (const BehaviourCall& call : model_.states[static_cast<std::size_t>(x)].entry) {
       host_.RunAction(call, arguments_);
     }
@@ -576,7 +598,7 @@ void Interpreter::DispatchEvent(int event) {
       if (TakeExhausted(r)) {
         ExitState(source);
         RunFallbackActions(r);
-        EnterState(row.retry->fallback_state);
+        EnterState(TargetLeaf(r, /*fallback=*/true));
         return;
       }
       continue;
@@ -586,7 +608,7 @@ void Interpreter::DispatchEvent(int event) {
     } else {
       ExitState(source);
       RunActions(r);
-      EnterState(row.target);
+      EnterState(TargetLeaf(r, /*fallback=*/false));
     }
     return;
   }

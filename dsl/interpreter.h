@@ -30,6 +30,13 @@
 //    `any` rows the active leaf) and the state it names as target: exit actions run from the
 //    active leaf outwards up to D (exclusive), then the row's actions, then entry actions from
 //    below D inwards down to the target leaf (a composite target enters its initial sub-states).
+//  * Shallow history: a composite declared `history` that is entered as a row's (or fallback's)
+//    target — the composite itself, not one of its sub-states — enters the direct sub-state that
+//    was entered last inside it (the one active when it was last exited), and that sub-state, if
+//    composite, is entered the same way (its history, else its initial sub-state); on the first
+//    entry it enters its initial sub-state. The leaf is decided when the row is accepted
+//    (TargetLeaf), before any exit runs. Nothing resets history but a new engine: leaving for a
+//    final state, an abort or a fallback keep it.
 //  * `raise E` in a row's (or a fallback's) actions queues E after the row's actions: it is
 //    processed after the current event completes.
 //  * Retries (`retry N then F` on a row): when the row's guard passes and its counter is below N,
@@ -137,6 +144,12 @@ class Engine : public EngineHooks {
   void RunActions(int transition) final;
   void RunFallbackActions(int transition) final;
   void EnterState(int state) final;
+  int TargetLeaf(int transition, bool fallback) final;
+
+  // The leaf entered when `state` is entered as a target: itself for a leaf; for a composite, its
+  // history (if declared and the composite was entered before) or its initial sub-state, down to
+  // a leaf. Depends on what this engine has entered so far.
+  int EntryLeaf(int state) const;
 
  protected:
   // Enters the initial state through EnterState.
@@ -176,7 +189,8 @@ class Engine : public EngineHooks {
   double entered_at_ = 0.0;
   std::vector<double> state_entered_at_;  // per state: mission time of its last entry
   std::vector<bool> timeout_raised_;      // per state: its timeout was raised since that entry
-  std::vector<int> chain_;                // scratch: the active states, outermost first
+  std::vector<int> last_child_;  // per composite: the sub-state entered last (-1: never entered)
+  std::vector<int> chain_;       // scratch: the active states, outermost first
   std::uint64_t sequence_ = 0;
 
   std::vector<int> counter_of_;                    // per transition: its retry counter (-1: none)
@@ -191,6 +205,7 @@ class Engine : public EngineHooks {
   int from_ = -1;
   int firing_row_ = -1;
   int exhausted_row_ = -1;
+  int target_leaf_ = -1;  // the leaf the firing (or exhausted) row enters
   std::vector<GuardResult> guard_results_;
   std::size_t guard_count_ = 0;
   std::vector<int> blocked_rows_;

@@ -21,6 +21,11 @@ class EngineHooks {
   // The `retry ... then F / actions` of row `transition`, on the way to its fallback.
   virtual void RunFallbackActions(int transition) = 0;
   virtual void EnterState(int state) = 0;
+  // The leaf that row `transition` enters (fallback: its `retry ... then F` fallback), decided
+  // when TryRow accepted the row (or found its retries spent) in the event being processed: a
+  // composite target with shallow history resumes its last active sub-state. -1 if `transition`
+  // is not the row being taken. Appended last: machines generated before it keep their vtable.
+  virtual int TargetLeaf(int transition, bool fallback) = 0;
 
  protected:
   ~EngineHooks() = default;

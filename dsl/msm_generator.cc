@@ -19,20 +19,54 @@ struct MsmRow {
   int event = -1;
   int transition = -1;
   bool fallback = false;  // the retry-exhausted row of `transition`
+  // The leaf this MSM row enters (-1: internal). A target that shallow history decides at run
+  // time gets one MSM row per leaf it may resume (variant 0, 1, ...), each guarded by the
+  // Engine's choice (EngineHooks::TargetLeaf); `variants` is their number (1: a fixed target).
+  int target = -1;
+  int variant = 0;
+  int variants = 1;
 };
 
+// The leaves entering `state` as a target may end in (a composite with history: any leaf its
+// sub-states may enter; otherwise that of its initial sub-state), in declaration order.
+void EntryCandidates(const MissionModel& model, int state, std::vector<int>& out) {
+  if (state < 0) return;
+  const State& s = model.states[static_cast<std::size_t>(state)];
+  if (s.children.empty()) {
+    if (std::find(out.begin(), out.end(), state) == out.end()) out.push_back(state);
+  } else if (s.history) {
+    for (int child : s.children) EntryCandidates(model, child, out);
+  } else {
+    EntryCandidates(model, s.initial_child, out);
+  }
+}
+
 // Rows in MSM table order: per (state, event), the reverse of the try order, where the try order
-// is dispatch order with each retry row immediately followed by its fallback row.
+// is dispatch order with each retry row immediately followed by its fallback row, and a row whose
+// target history decides by its variants, one per leaf.
 std::vector<MsmRow> TableRows(const MissionModel& model) {
   std::vector<MsmRow> table;
+  std::vector<int> leaves;
   for (std::size_t s = 0; s < model.dispatch.size(); ++s) {
     for (std::size_t e = 0; e < model.dispatch[s].size(); ++e) {
       std::vector<MsmRow> try_order;
-      for (int r : model.dispatch[s][e]) {
-        try_order.push_back({static_cast<int>(s), static_cast<int>(e), r, false});
-        if (model.transitions[static_cast<std::size_t>(r)].retry) {
-          try_order.push_back({static_cast<int>(s), static_cast<int>(e), r, true});
+      const auto add = [&](int r, bool fallback, int named, int fixed) {
+        leaves.clear();
+        EntryCandidates(model, named >= 0 ? named : fixed, leaves);
+        if (leaves.empty()) leaves.push_back(fixed);  // internal rows: fixed = -1
+        for (std::size_t v = 0; v < leaves.size(); ++v) {
+          try_order.push_back({static_cast<int>(s), static_cast<int>(e), r, fallback, leaves[v],
+                               static_cast<int>(v), static_cast<int>(leaves.size())});
         }
+      };
+      for (int r : model.dispatch[s][e]) {
+        const Transition& t = model.transitions[static_cast<std::size_t>(r)];
+        if (t.internal) {
+          add(r, false, -1, -1);
+        } else {
+          add(r, false, t.declared_target, t.target);
+        }
+        if (t.retry) add(r, true, t.retry->declared_fallback, t.retry->fallback_state);
       }
       table.insert(table.end(), try_order.rbegin(), try_order.rend());
     }
@@ -113,6 +147,7 @@ std::string ModelFingerprint(const MissionModel& model) {
   for (const State& s : model.states) {
     out << "state " << s.name << ' ' << s.is_final << ' ' << s.parent << ' ' << s.initial_child
         << '\n';
+    if (s.history) out << "history\n";  // only when declared: older fingerprints stay valid
     for (const auto& c : s.entry) Dump(out, c);
     out << "exit\n";
     for (const auto& c : s.exit) Dump(out, c);
@@ -245,6 +280,32 @@ std::string GenerateMsmHeader(const MissionModel& model, const MsmGeneratorOptio
       << "    return fsm.engine->TakeExhausted(R);\n"
       << "  }\n"
       << "};\n\n";
+  if (std::any_of(rows.begin(), rows.end(), [](const MsmRow& row) { return row.variants > 1; })) {
+    out << "// A target decided by shallow history: one row per leaf L it may enter. The first\n"
+        << "// variant (in try order) runs row R's guard G; it and the others fire only for the\n"
+        << "// leaf the Engine chose (EngineHooks::TargetLeaf), so exactly one of them is taken.\n"
+        << "template <class G, int R, int L>\n"
+        << "struct FiresInto {\n"
+        << "  template <class Event, class Fsm, class Source, class Target>\n"
+        << "  bool operator()(const Event& ev, Fsm& fsm, Source& s, Target& t) const {\n"
+        << "    return G{}(ev, fsm, s, t) && fsm.engine->TargetLeaf(R, false) == L;\n"
+        << "  }\n"
+        << "};\n"
+        << "template <int R, int L>\n"
+        << "struct AlsoInto {\n"
+        << "  template <class Event, class Fsm, class Source, class Target>\n"
+        << "  bool operator()(const Event&, Fsm& fsm, Source&, Target&) const {\n"
+        << "    return fsm.engine->TargetLeaf(R, false) == L;\n"
+        << "  }\n"
+        << "};\n"
+        << "template <int R, int L>\n"
+        << "struct SpentInto {\n"
+        << "  template <class Event, class Fsm, class Source, class Target>\n"
+        << "  bool operator()(const Event&, Fsm& fsm, Source&, Target&) const {\n"
+        << "    return fsm.engine->TakeExhausted(R) && fsm.engine->TargetLeaf(R, true) == L;\n"
+        << "  }\n"
+        << "};\n\n";
+  }
 
   // Guard functors, one per mission row (shared by the states a group/any row expands to).
   std::vector<bool> used(model.transitions.size(), false);
@@ -294,31 +355,48 @@ std::string GenerateMsmHeader(const MissionModel& model, const MsmGeneratorOptio
       const MsmRow& row = rows[static_cast<std::size_t>(i)];
       const Transition& t = model.transitions[static_cast<std::size_t>(row.transition)];
       out << "      msmf::Row<St<" << row.source << ">, Ev<" << row.event << ">, ";
+      const std::string r = std::to_string(row.transition);
+      const std::string leaf = std::to_string(row.target);
       if (row.fallback) {
-        out << "St<" << t.retry->fallback_state << ">, ";
+        out << "St<" << row.target << ">, ";
         if (t.retry->actions.empty() && t.retry->raises.empty()) {
           out << "msmf::none, ";
         } else {
-          out << "FallbackAct<" << row.transition << ">, ";
+          out << "FallbackAct<" << r << ">, ";
         }
-        out << "Spent<" << row.transition << ">>";
+        if (row.variants > 1) {
+          out << "SpentInto<" << r << ", " << leaf << ">>";
+        } else {
+          out << "Spent<" << r << ">>";
+        }
       } else {
         if (t.internal) {
           out << "msmf::none, ";
         } else {
-          out << "St<" << t.target << ">, ";
+          out << "St<" << row.target << ">, ";
         }
         if (t.actions.empty() && t.raises.empty()) {
           out << "msmf::none, ";
         } else {
-          out << "Act<" << row.transition << ">, ";
+          out << "Act<" << r << ">, ";
         }
-        out << "Guard" << row.transition << ">";
+        if (row.variants == 1) {
+          out << "Guard" << r << ">";
+        } else if (row.variant == 0) {
+          out << "FiresInto<Guard" << r << ", " << r << ", " << leaf << ">>";
+        } else {
+          out << "AlsoInto<" << r << ", " << leaf << ">>";
+        }
       }
       out << (i + 1 < end ? "," : "") << "  // "
           << CommentSafe(model.states[static_cast<std::size_t>(row.source)].name) << " "
           << CommentSafe(model.events[static_cast<std::size_t>(row.event)].name)
-          << (row.fallback ? " (retries spent)" : "") << "\n";
+          << (row.fallback ? " (retries spent)" : "")
+          << (row.variants > 1
+                  ? " (history: " +
+                        CommentSafe(model.states[static_cast<std::size_t>(row.target)].name) + ")"
+                  : "")
+          << "\n";
     }
     out << "  >;\n";
   }

@@ -10,7 +10,10 @@
 // from the bottom of the table up; each row's guard functor evaluates the guard expression with
 // the same short-circuit order as the interpreter and reports through Engine::TryRow; a retry row
 // is followed (in try order) by its fallback row, guarded by Engine::TakeExhausted; internal rows
-// have target msmf::none. MSM's own event queue and exception handling are switched off: the
+// have target msmf::none. A row whose target is a composite with shallow history (or enters one
+// through initial sub-states) becomes one MSM row per leaf the history may resume; the first runs
+// the guard, and each fires only for the leaf Engine::TargetLeaf chose, so the Engine's history
+// decides in both engines. MSM's own event queue and exception handling are switched off: the
 // Engine's FIFO queue does that job, identically for both engines.
 //
 // The generated Dispatcher (an MsmDispatcher, dsl/interpreter_hooks.h) is wrapped by a
@@ -48,7 +51,8 @@ std::string MsmIdentifier(std::string_view mission_name);
 std::string ModelFingerprint(const MissionModel& model);
 
 // Number of MSM rows the generated table holds (rows expanded per source state, plus one
-// fallback row per retry row per source state). For reports and tests.
+// fallback row per retry row per source state, times the leaves a history target may resume).
+// For reports and tests.
 int MsmRowCount(const MissionModel& model);
 
 }  // namespace sortie::dsl

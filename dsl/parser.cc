@@ -437,6 +437,10 @@ class Parser {
     }
     if (AtWord("history")) {
       Advance();
+      if (state.history) {
+        diagnostics_.Error("E030", {file_, first.line, first.column}, 7,
+                           "state '" + state.name.text + "' says `history` twice", "", source_);
+      }
       state.history = true;
       state.history_position = PositionOf(first);
       return;

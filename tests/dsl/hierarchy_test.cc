@@ -118,7 +118,7 @@ A --Go--> A
   EXPECT_FALSE(result.ok());
   int e044 = 0;
   for (const Diagnostic& d : result.diagnostics) e044 += d.code == "E044" ? 1 : 0;
-  EXPECT_EQ(e044, 3) << All(result);  // final composite, Nope not a sub-state, history
+  EXPECT_EQ(e044, 2) << All(result);  // final composite, Nope not a sub-state (history is fine)
 }
 
 TEST(Hierarchy, GraphDrawsCompositesAsClustersWithEdgesToTheCluster) {

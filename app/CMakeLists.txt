@@ -43,6 +43,9 @@ endfunction()
 set(SORTIE_MSM_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated")
 file(MAKE_DIRECTORY "${SORTIE_MSM_DIR}")
 file(GLOB SORTIE_MISSION_FILES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/missions/*.mission")
+# Test missions whose scenarios must also run on `--engine msm` (one machine each: ~17 s, 700 MB
+# to compile). history: shallow history of composite states (issue 15).
+list(APPEND SORTIE_MISSION_FILES "${PROJECT_SOURCE_DIR}/missions/tests/history.mission")
 set(_msm_sources "")
 set(_msm_declarations "")
 set(_msm_entries "")

@@ -210,7 +210,7 @@ std::string MissionToDot(const MissionModel& model, const Vocabulary& vocabulary
     std::string lhead;
     const std::string to = entry_point(initial, lhead);
     out += "  " + history_id(static_cast<int>(s)) + " -> " + to +
-           " [style=dashed, label=\"first entry\n\"" + lhead + "];\n";
+           " [style=dashed, label=\"first entry\\l\"" + lhead + "];\n";
   }
 
   // Pseudo-nodes for `any` and `any GROUP` sources.

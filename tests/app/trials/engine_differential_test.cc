@@ -1,6 +1,7 @@
-// The two engines have one meaning: for every shipped mission, both engines are driven with the
-// same seeded random sequences of events, guard outcomes, internal-action firings and clock
-// advances, and must produce identical traces, record for record.
+// The two engines have one meaning: for every shipped mission (and the history test mission,
+// missions/tests/history.mission), both engines are driven with the same seeded random sequences
+// of events, guard outcomes, internal-action firings and clock advances, and must produce
+// identical traces, record for record.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -133,7 +134,8 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedMissions, EngineDifferential,
-                         ::testing::Values("uav_basic", "pick_place", "visual_servo"));
+                         ::testing::Values("uav_basic", "pick_place", "visual_servo",
+                                           "tests/history"));  // shallow history (issue 15)
 
 }  // namespace
 }  // namespace sortie::app

@@ -4,6 +4,7 @@
 // identical traces, record for record.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <random>
 #include <sstream>
@@ -109,6 +110,10 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
   ASSERT_NE(FindCompiledMachine(model, &error), nullptr) << error;
   constexpr int kSequences = 10000;
   std::size_t records = 0;
+  // Rows that entered another leaf than their static target (the initial leaf): shallow history.
+  std::size_t resumed = 0;
+  const bool has_history = std::any_of(model.states.begin(), model.states.end(),
+                                       [](const dsl::State& s) { return s.history; });
   for (int sequence = 0; sequence < kSequences; ++sequence) {
     const std::uint64_t seed = 0x5eed0000ull + static_cast<std::uint64_t>(sequence);
     RandomHost interp_host(model, seed), msm_host(model, seed);
@@ -120,6 +125,14 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
     const auto a = RunSequence(*interp, interp_host, interp_clock, interp_sink, seed);
     const auto b = RunSequence(*msm, msm_host, msm_clock, msm_sink, seed);
     records += a.size();
+    for (const dsl::TraceRecord& r : a) {
+      if (r.transition < 0) continue;
+      const dsl::Transition& t = model.transitions[static_cast<std::size_t>(r.transition)];
+      int fixed = -1;
+      if (r.kind == dsl::TraceRecord::Kind::kFired && !t.internal) fixed = t.target;
+      if (r.kind == dsl::TraceRecord::Kind::kRetryExhausted) fixed = t.retry->fallback_state;
+      if (fixed >= 0 && r.to != model.states[static_cast<std::size_t>(fixed)].name) ++resumed;
+    }
     if (a != b) {
       std::size_t at = 0;
       while (at < a.size() && at < b.size() && a[at] == b[at]) ++at;
@@ -130,7 +143,13 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
     }
   }
   EXPECT_GT(records, static_cast<std::size_t>(kSequences) * 10);
+  if (has_history) {
+    EXPECT_GT(resumed, static_cast<std::size_t>(kSequences) / 20) << "history barely exercised";
+  } else {
+    EXPECT_EQ(resumed, 0u);
+  }
   RecordProperty("records", static_cast<int>(records));
+  RecordProperty("history_resumes", static_cast<int>(resumed));
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedMissions, EngineDifferential,

@@ -105,8 +105,8 @@ TEST_P(HistoryOnBothEngines, ANestedCompositeWithoutHistoryAndANamedSubStateUseN
 
 INSTANTIATE_TEST_SUITE_P(Engines, HistoryOnBothEngines,
                          ::testing::Values(EngineKind::kInterpreter, EngineKind::kMsm),
-                         [](const ::testing::TestParamInfo<EngineKind>& info) {
-                           return std::string(EngineKindName(info.param));
+                         [](const ::testing::TestParamInfo<EngineKind>& param_info) {
+                           return std::string(EngineKindName(param_info.param));
                          });
 
 }  // namespace

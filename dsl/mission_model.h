@@ -161,7 +161,8 @@ struct State {
   int parent = -1;            // the enclosing composite, -1 at top level
   std::vector<int> children;  // sub-states (empty: a leaf)
   int initial_child = -1;     // composite: the sub-state entered when the composite is entered
-  bool history = false;       // composite: shallow history (re-entry resumes the last child)
+  bool history = false;  // composite: shallow history (entered as a target, it resumes the child
+                         // entered last; docs/engine.md "Shallow history")
   bool is_final = false;
   Outcome outcome;  // final states only
   std::vector<BehaviourCall> entry;
@@ -185,7 +186,8 @@ struct Group {
 // fallback's entry actions). When a counter resets is part of the engine semantics (README).
 struct Retry {
   int max_attempts = 0;
-  int fallback_state = -1;  // the leaf entered (a composite fallback: its initial leaf)
+  int fallback_state = -1;  // the leaf entered (a composite fallback: its initial leaf, or
+                            // the leaf its shallow history resumes at run time)
   SourceLocation location;
   int declared_fallback = -1;  // the state named after `then` (-1: fallback_state)
   int counter = -1;  // index into MissionModel::retry_counters (shared when named; -1: own)
@@ -201,6 +203,7 @@ struct Transition {
   int target = -1;  // state index; equal to the source state for internal rows
                     // (internal rows from a group or `any` source: -1, the active state stays);
                     // always a leaf: a composite target resolves to its initial leaf
+                    // (with shallow history the engine may enter another: Engine::EntryLeaf)
   int declared_target = -1;  // the state named as target (may be a composite); -1 if internal
   bool internal = false;     // internal transition: actions only, no exit/entry, state unchanged
   std::optional<Guard> guard;

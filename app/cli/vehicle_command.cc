@@ -3,6 +3,8 @@
 // until Ctrl-C or --duration. This is what `sortie run M --hardware sim_vehicle.toml` flies.
 // --faults acts on the simulated vehicle; --pilot-override-after, --drop-link-after,
 // --refuse-arming and --refuse-mode make it misbehave as a real one can (docs/hardware.md).
+// Its simulated camera's frames go out as LANDING_TARGET (hw/mavlink/marker_targets.h); at exit
+// it prints the frames sent and where each package rests by its physics.
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -19,6 +21,7 @@
 #include "app/console/console_server.h"
 #include "app/hardware/vehicle_server.h"
 #include "hw/dynamixel/dynamixel_config.h"
+#include "world/simulation.h"
 #include "world/world_file.h"
 
 namespace sortie::app {
@@ -205,15 +208,13 @@ int VehicleCommand(const CommandContext& context) {
           channels.push_back(channel);
         }
       }
-      console::ConsoleServer* server_view = nullptr;
+      // The handler runs on the server's thread, which Start() begins after `monitor` is set;
+      // `monitor` outlives the server's thread (a pointer local to this block would not).
       monitor = std::make_unique<console::ConsoleServer>(
           server_options, channels,
-          [&server_view](std::uint64_t client, const console::ClientChannel&, const std::string&) {
-            if (server_view != nullptr) {
-              server_view->SendStatus(client, 2, "refused: sortie vehicle takes no events");
-            }
+          [&monitor](std::uint64_t client, const console::ClientChannel&, const std::string&) {
+            if (monitor) monitor->SendStatus(client, 2, "refused: sortie vehicle takes no events");
           });
-      server_view = monitor.get();
       if (const std::string why = monitor->Start(); !why.empty()) {
         context.err << "sortie vehicle: --monitor: " << why << "\n";
         return kExitUsage;
@@ -244,6 +245,23 @@ int VehicleCommand(const CommandContext& context) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     context.out << "sortie vehicle: stopped after " << clock.Now() << " s\n";
+    context.out << "sortie vehicle: camera sent " << server.camera_frames_sent()
+                << " frames as LANDING_TARGET, " << server.marker_sightings_sent()
+                << " marker sightings\n";
+    // Where the packages rest, as the vehicle's physics has it (the simulated truth, which the
+    // flying sortie cannot see).
+    const world::Simulation& simulation = server.hardware().simulation();
+    for (int i = 0; i < simulation.package_count(); ++i) {
+      const world::Package& package = world.packages[static_cast<std::size_t>(i)];
+      const auto slot = simulation.PackageSlot(i);
+      context.out << "sortie vehicle: package " << package.name << " (marker " << package.marker_id
+                  << "): "
+                  << (!slot ? std::string("in no slot")
+                      : *slot == package.destination_slot
+                          ? "placed in its slot " + std::to_string(*slot)
+                          : "in slot " + std::to_string(*slot) + ", not its destination")
+                  << "\n";
+    }
     if (!link.empty()) {
       context.out << "sortie vehicle: servo bus served " << server.ServoBusSummary() << "\n";
       std::error_code error;

@@ -22,6 +22,7 @@ void VisualServoing::Start(const ReferencePoint& current) {
   plan_start_time_ = 0.0;
   last_marker_time_ = -std::numeric_limits<double>::infinity();
   replan_count_ = 0;
+  refused_replans_ = 0;
 }
 
 VisualServoing::Goal VisualServoing::GoalFromMarker(const Pose& marker) const {
@@ -36,7 +37,8 @@ VisualServoing::Goal VisualServoing::GoalFromMarker(const Pose& marker) const {
 bool VisualServoing::UpdateMarker(double t, const Pose& marker_in_world) {
   const double q_norm = marker_in_world.orientation.norm();
   if (!std::isfinite(t) || !marker_in_world.position.allFinite() ||
-      !marker_in_world.orientation.coeffs().allFinite() || !(q_norm > 1e-6)) {
+      !marker_in_world.orientation.coeffs().allFinite() || !(q_norm > 1e-6) ||
+      !((marker_in_world.position - Evaluate(t).position).norm() <= config_.max_marker_range)) {
     ++rejected_samples_;
     return false;
   }
@@ -55,21 +57,33 @@ bool VisualServoing::UpdateMarker(double t, const Pose& marker_in_world) {
       !planned_goal_ ||
       (goal_->position - planned_goal_->position).norm() > config_.replan_distance ||
       std::abs(WrapAngle(goal_->yaw - planned_goal_->yaw)) > config_.replan_yaw;
-  if (replan) Plan(t, *goal_);
-  return replan;
+  return replan && Plan(t, *goal_);
 }
 
-void VisualServoing::Plan(double t, const Goal& goal) {
+bool VisualServoing::Plan(double t, const Goal& goal) {
   const ReferencePoint from = Evaluate(t);
   ReferencePoint to;
   to.position = goal.position;
   to.yaw = goal.yaw;
   const double duration = PolynomialReference::RestToRestDuration(
       (goal.position - from.position).norm(), WrapAngle(goal.yaw - from.yaw), config_.polynomial);
-  polynomial_.emplace(from, to, duration);
+  // The boundary values of the moving start enter the solve scaled by T^n (n ≤ 4, snap): with
+  // a long T they swamp the position in the solve's rounding. Refuse a polynomial that lost its
+  // start rather than fly (and re-plan from) a jump.
+  PolynomialReference polynomial(from, to, duration);
+  const ReferencePoint start = polynomial.Evaluate(0.0);
+  constexpr double kStartTolerance = 1e-3;  // m, rad
+  if (!polynomial.coefficients().allFinite() ||
+      !((start.position - from.position).norm() <= kStartTolerance) ||
+      !(std::abs(start.yaw - from.yaw) <= kStartTolerance)) {
+    ++refused_replans_;
+    return false;
+  }
+  polynomial_.emplace(polynomial);
   plan_start_time_ = t;
   planned_goal_ = goal;
   ++replan_count_;
+  return true;
 }
 
 ReferencePoint VisualServoing::Evaluate(double t) const {

@@ -98,5 +98,75 @@ TEST(VisualServoing, NonFiniteMarkerSamplesAreRejected) {
   EXPECT_TRUE(AllFinite(servoing.Evaluate(1.0)));
 }
 
+// Seed 37 of the default campaign (thesis fault mix), in PrePick: the planar PnP of the 5 cm
+// package marker flips between its two pose solutions every few frames (the goal, 0.6 m off the
+// marker, jumps with it and the servo re-plans every sample), and then converges for three
+// frames to a pose 1.8·10^9 m away. Accepted, that sample made a 7·10^8 s polynomial whose
+// solve lost its start point, and each re-plan from its state compounded it to 10^222 m.
+class FlippingMarker {
+ public:
+  Pose At(int sample) const {
+    const Eigen::Quaterniond flipped =
+        facing_ * Eigen::Quaterniond(Eigen::AngleAxisd(1.4, Eigen::Vector3d::UnitX()));
+    Pose marker{{2.0, 0.0, 1.0}, sample % 3 == 0 ? flipped : facing_};
+    if (sample >= 42 && sample < 45) marker.position = {1.46e9, -1.04e9, -1.67e8};
+    return marker;
+  }
+
+ private:
+  Eigen::Quaterniond facing_ = ShelfMarker({0.0, 0.0, 0.0}).orientation;
+};
+
+VisualServoingConfig SlowApproachConfig() {
+  VisualServoingConfig config = ShelfConfig();
+  config.marker_filter_gain = 0.1;                                // RobotSystemConfig's
+  config.replan_distance = 0.04;                                  // m
+  config.polynomial = PolynomialReferenceConfig{0.12, 0.3, 3.0};  // the approach polynomial
+  return config;
+}
+
+TEST(VisualServoing, AMarkerPoseFartherThanTheCameraCanSeeIsRejectedAndTheReferenceStaysBounded) {
+  VisualServoing servoing(SlowApproachConfig());
+  ReferencePoint start;
+  start.position = {0.0, 0.0, 1.0};
+  servoing.Start(start);
+  const FlippingMarker marker;
+  double farthest = 0.0;
+  for (int i = 0; i < 3000; ++i) {  // 30 s at the 100 Hz control rate
+    const double t = 0.01 * i;
+    servoing.UpdateMarker(t, marker.At(i));
+    const ReferencePoint reference = servoing.Evaluate(t);
+    ASSERT_TRUE(AllFinite(reference)) << "t = " << t;
+    farthest = std::max(farthest, (reference.position - start.position).norm());
+  }
+  EXPECT_EQ(servoing.rejected_samples(), 3);
+  EXPECT_EQ(servoing.refused_replans(), 0);
+  // The goal is 0.6 m in front of a marker 2 m away: the reference never leaves that box.
+  EXPECT_LT(farthest, 3.0);
+  EXPECT_LT((servoing.filtered_marker().position - Eigen::Vector3d(2.0, 0.0, 1.0)).norm(), 1e-6);
+}
+
+TEST(VisualServoing, AReplanWhosePolynomialLosesItsStartIsRefusedAndTheReferenceDoesNotJump) {
+  // With the range gate off the 10^9 m sample reaches the filter: the goal is 10^8 m away and
+  // the polynomial to it cannot hold its start point in double precision.
+  VisualServoingConfig config = SlowApproachConfig();
+  config.max_marker_range = std::numeric_limits<double>::infinity();
+  VisualServoing servoing(config);
+  servoing.Start(ReferencePoint{});
+  const FlippingMarker marker;
+  ReferencePoint previous = servoing.Evaluate(0.0);
+  for (int i = 0; i < 300; ++i) {
+    const double t = 0.01 * i;
+    servoing.UpdateMarker(t, marker.At(i));
+    const ReferencePoint reference = servoing.Evaluate(t);
+    ASSERT_TRUE(AllFinite(reference)) << "t = " << t;
+    // 0.01 s at the approach's peak speed of 0.12 m/s: never a jump.
+    ASSERT_LT((reference.position - previous.position).norm(), 0.01) << "t = " << t;
+    previous = reference;
+  }
+  EXPECT_EQ(servoing.rejected_samples(), 0);
+  EXPECT_GT(servoing.refused_replans(), 0);
+}
+
 }  // namespace
 }  // namespace sortie::controllers

@@ -3,8 +3,11 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <set>
+#include <sstream>
 
 #include "app/cli/command_options.h"
+#include "app/robot/robot_system.h"
 #include "app/stats/statistics.h"
 #include "app/trials/trial_database.h"
 
@@ -13,6 +16,35 @@ namespace sortie::app {
 namespace po = boost::program_options;
 
 namespace {
+
+// What each tracker of the table's campaigns contains, from this build's RobotSystemConfig (a
+// campaign records no tracker configuration of its own: controller_config "" means the
+// defaults). The integral action is an addition to the thesis's trackers and is said so.
+void WriteTrackerNotes(std::ostream& out, const std::vector<CampaignStatistics>& campaigns) {
+  const RobotSystemConfig config;
+  const Eigen::Vector3d& k_i = config.integral_gain;
+  const bool integral = config.max_integral_acceleration > 0.0 && k_i.cwiseAbs().maxCoeff() > 0.0;
+  std::ostringstream addition;
+  if (integral) {
+    addition << " + integral action on the position error (not in the thesis): K_i = (" << k_i.x()
+             << ", " << k_i.y() << ", " << k_i.z() << ") 1/s^3, bounded at "
+             << config.max_integral_acceleration << " m/s^2";
+  }
+  std::set<std::string> seen;
+  out << "\nTrackers (this build's defaults):\n";
+  for (const CampaignStatistics& s : campaigns) {
+    const std::string& name = s.campaign.controller;
+    if (!seen.insert(name).second) continue;
+    if (name == "acceleration") {
+      out << "  acceleration  (6.1)-(6.6)" << (integral ? addition.str() : " exactly") << "\n";
+    } else if (name == "mpc") {
+      out << "  mpc           MPC of §6.3.2, one solve every " << config.mpc.time_step << " s"
+          << (integral ? addition.str() + ", entering as the external acceleration a_e of (4.1)"
+                       : std::string())
+          << "\n";
+    }
+  }
+}
 
 // `--list`: an aligned table (each column as wide as its widest cell), or JSON.
 void ListCampaigns(const TrialDatabase& database, bool json, std::ostream& out) {
@@ -129,6 +161,7 @@ int StatsCommand(const CommandContext& context) {
       WriteTrialCsv(context.out, database, statistics);
     } else {
       WriteStatistics(context.out, statistics, format);
+      if (format == StatisticsFormat::kTable) WriteTrackerNotes(context.out, statistics);
     }
     for (const std::string& warning : StatisticsWarnings(statistics)) {
       context.err << "sortie stats: warning: " << warning << "\n";

@@ -74,6 +74,9 @@ std::string SummaryDifference(const TrialResult& a, const TrialResult& b) {
         std::to_string(b.picks.size()) + " rows");
   if (out.tellp() == 0 && a.picks != b.picks) out << "picks: the rows differ";
   if (out.tellp() == 0 && a.tracking != b.tracking) out << "tracking: the metrics differ";
+  if (out.tellp() == 0 && a.picking_tracking != b.picking_tracking) {
+    out << "tracking while picking: the metrics differ";
+  }
   return out.str();
 }
 

@@ -7,7 +7,18 @@
 namespace sortie::app {
 
 // Reference-tracking errors of one trial (Figure 6.10, Table 6.3): mean absolute errors of the
-// pose against the controller's reference, over the samples of the airborne phase.
+// pose estimate against the controller's reference, over the control periods a trajectory
+// controller flew (the whole flight) or over a phase of it (while picking, as Table 6.3).
+//
+// What counts as a sample: a period with a valid pose estimate and a finite reference, while
+// the tracker is tracking. Excluded (and counted in TrackerUsage::excluded_tracking_periods):
+// periods after the status monitor declared the controller critical (the mission aborts to the
+// autopilot's hover within a tick; what the vehicle does then is not tracking), and periods whose
+// position error is above the monitor's divergence bound
+// (ControllerStatusMonitorConfig::divergence_position_error, 1 m: "diverging" by the monitor's own
+// definition, the time it is measuring before it declares it). So one diverged reference can never
+// dominate a campaign's MAE; a trial that diverged says so in excluded_samples and in its failure
+// mode.
 struct TrackingMetrics {
   double mae_x = 0.0;         // m
   double mae_y = 0.0;         // m
@@ -22,6 +33,12 @@ struct TrackingMetrics {
   friend bool operator==(const TrackingMetrics&, const TrackingMetrics&) = default;
 };
 
+// A span of mission time, s: [begin, end).
+struct TimeInterval {
+  double begin = 0.0;
+  double end = 0.0;
+};
+
 // Control periods each trajectory tracker flew in a trial (a mission may switch trackers with
 // use_controller), and how the MPC's fixed-budget solves ended.
 struct TrackerUsage {
@@ -30,6 +47,8 @@ struct TrackerUsage {
   std::int64_t mpc_solves = 0;
   std::int64_t mpc_converged_solves = 0;  // the rest spent their iteration budget (plan still used)
   std::int64_t mpc_failed_solves = 0;     // diverged or invalid input: the safe command was sent
+  // Periods a tracker flew that TrackingMetrics leave out: diverging or after critical.
+  std::int64_t excluded_tracking_periods = 0;
 
   friend bool operator==(const TrackerUsage&, const TrackerUsage&) = default;
 };

@@ -273,7 +273,7 @@ void RobotSystem::RunUavController(double now, double dt) {
     last_thrust_command_ = output.command.thrust;
     last_command_ = output.command;
   }
-  AccumulateMetrics();
+  AccumulateMetrics(now);
 }
 
 void RobotSystem::Update(double now) {
@@ -290,38 +290,73 @@ void RobotSystem::Update(double now) {
   RunUavController(now, dt);
 }
 
-void RobotSystem::AccumulateMetrics() {
+void RobotSystem::AccumulateMetrics(double now) {
   if (!vehicle_valid_) return;
   const Eigen::Vector3d e = vehicle_.position - reference_point_.position;
   const Eigen::Vector3d ev = vehicle_.velocity - reference_point_.velocity;
   // A non-finite reference (the controller refuses it and reports critical) is no error sample:
-  // one NaN would make the whole trial's MAE NaN (and the database refuses NaN).
-  if (!e.allFinite() || !ev.allFinite()) return;
-  errors_.x += std::abs(e.x());
-  errors_.y += std::abs(e.y());
-  errors_.z += std::abs(e.z());
-  errors_.yaw += std::abs(controllers::WrapAngle(vehicle_.yaw() - reference_point_.yaw));
-  errors_.vx += std::abs(ev.x());
-  errors_.vy += std::abs(ev.y());
-  errors_.vz += std::abs(ev.z());
-  errors_.squared += e.squaredNorm();
-  ++errors_.samples;
+  // one NaN would make the whole trial's MAE NaN (and the database refuses NaN). Diverging and
+  // after-critical periods are left out and counted (robot_metrics.h).
+  if (!e.allFinite() || !ev.allFinite() || !std::isfinite(reference_point_.yaw) ||
+      monitor_.status() == controllers::ControllerStatus::kCritical ||
+      !(e.norm() <= config_.status.divergence_position_error)) {
+    ++tracker_usage_.excluded_tracking_periods;
+    return;
+  }
+  error_samples_.push_back(
+      {now, static_cast<float>(std::abs(e.x())), static_cast<float>(std::abs(e.y())),
+       static_cast<float>(std::abs(e.z())),
+       static_cast<float>(std::abs(controllers::WrapAngle(vehicle_.yaw() - reference_point_.yaw))),
+       static_cast<float>(std::abs(ev.x())), static_cast<float>(std::abs(ev.y())),
+       static_cast<float>(std::abs(ev.z())), e.squaredNorm()});
 }
 
-std::optional<TrackingMetrics> RobotSystem::tracking_metrics() const {
-  if (errors_.samples == 0) return std::nullopt;
-  const double n = static_cast<double>(errors_.samples);
+namespace {
+
+// Means of the samples `take` accepts; nullopt when it accepts none.
+template <typename Samples, typename Take>
+std::optional<TrackingMetrics> MeanErrors(const Samples& samples, Take take) {
+  double x = 0, y = 0, z = 0, yaw = 0, vx = 0, vy = 0, vz = 0, squared = 0;
+  std::int64_t n = 0;
+  for (const auto& sample : samples) {
+    if (!take(sample.time)) continue;
+    x += sample.x;
+    y += sample.y;
+    z += sample.z;
+    yaw += sample.yaw;
+    vx += sample.vx;
+    vy += sample.vy;
+    vz += sample.vz;
+    squared += sample.squared;
+    ++n;
+  }
+  if (n == 0) return std::nullopt;
+  const double count = static_cast<double>(n);
   TrackingMetrics metrics;
-  metrics.mae_x = errors_.x / n;
-  metrics.mae_y = errors_.y / n;
-  metrics.mae_z = errors_.z / n;
-  metrics.mae_yaw = errors_.yaw / n;
-  metrics.mae_vx = errors_.vx / n;
-  metrics.mae_vy = errors_.vy / n;
-  metrics.mae_vz = errors_.vz / n;
-  metrics.rms_position = std::sqrt(errors_.squared / n);
-  metrics.samples = errors_.samples;
+  metrics.mae_x = x / count;
+  metrics.mae_y = y / count;
+  metrics.mae_z = z / count;
+  metrics.mae_yaw = yaw / count;
+  metrics.mae_vx = vx / count;
+  metrics.mae_vy = vy / count;
+  metrics.mae_vz = vz / count;
+  metrics.rms_position = std::sqrt(squared / count);
+  metrics.samples = n;
   return metrics;
+}
+
+}  // namespace
+
+std::optional<TrackingMetrics> RobotSystem::tracking_metrics() const {
+  return MeanErrors(error_samples_, [](double) { return true; });
+}
+
+std::optional<TrackingMetrics> RobotSystem::TrackingMetricsDuring(
+    const std::vector<TimeInterval>& intervals) const {
+  return MeanErrors(error_samples_, [&intervals](double t) {
+    return std::any_of(intervals.begin(), intervals.end(),
+                       [t](const TimeInterval& span) { return t >= span.begin && t < span.end; });
+  });
 }
 
 hw::CommandResult RobotSystem::FoldArm(hw::ArmFoldPose pose) {

@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "app/robot/robot_metrics.h"
 #include "controllers/acceleration_controller.h"
@@ -162,8 +163,13 @@ class RobotSystem {
   const hw::JointVector& arm_target() const { return arm_target_; }
 
   // --- Metrics --------------------------------------------------------------------------------
-  // Mean absolute tracking errors per axis while a trajectory controller was active (Fig 6.10).
+  // Mean absolute tracking errors per axis while a trajectory controller was active (Fig 6.10);
+  // nullopt without a sample. What counts: robot_metrics.h.
   std::optional<TrackingMetrics> tracking_metrics() const;
+  // The same over the control periods inside `intervals` (s of mission time, e.g. the picking
+  // phase of Table 6.3); nullopt without a sample there.
+  std::optional<TrackingMetrics> TrackingMetricsDuring(
+      const std::vector<TimeInterval>& intervals) const;
 
   hw::Autopilot& autopilot() { return autopilot_; }
   hw::Arm& arm() { return arm_; }
@@ -191,7 +197,7 @@ class RobotSystem {
   void UpdateIntegralAction(double dt);
   TrackerOutput RunAccelerationController();
   TrackerOutput RunMpcController(double now, double t);
-  void AccumulateMetrics();
+  void AccumulateMetrics(double now);
 
   hw::Autopilot& autopilot_;
   hw::Arm& arm_;
@@ -237,10 +243,14 @@ class RobotSystem {
   double last_update_ = 0.0;
   bool updated_once_ = false;
 
-  struct ErrorSums {
-    double x = 0, y = 0, z = 0, yaw = 0, vx = 0, vy = 0, vz = 0, squared = 0;
-    std::int64_t samples = 0;
-  } errors_;
+  // One counted control period: its time and absolute errors (m, rad, m/s), kept so that a
+  // phase's errors can be taken after the trial (100 Hz x 900 s at most: ~3 MB).
+  struct ErrorSample {
+    double time;
+    float x, y, z, yaw, vx, vy, vz;
+    double squared;
+  };
+  std::vector<ErrorSample> error_samples_;
 };
 
 }  // namespace sortie::app

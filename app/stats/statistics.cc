@@ -94,11 +94,14 @@ std::string Ratio(int numerator, int denominator, const std::optional<double>& r
   return text;
 }
 
-const AxisError* FindAxis(const CampaignStatistics& s, std::string_view axis) {
-  for (const AxisError& e : s.errors) {
+const AxisError* FindAxis(const std::vector<AxisError>& errors, std::string_view axis) {
+  for (const AxisError& e : errors) {
     if (e.axis == axis) return &e;
   }
   return nullptr;
+}
+const AxisError* FindAxis(const CampaignStatistics& s, std::string_view axis) {
+  return FindAxis(s.errors, axis);
 }
 
 void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campaigns) {
@@ -150,25 +153,40 @@ void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campai
       [&](const CampaignStatistics& s) { return seconds(s.pick_time, &SummaryStatistics::max); });
   add("Mean total time",
       [&](const CampaignStatistics& s) { return seconds(s.total_time, &SummaryStatistics::mean); });
-  for (const AxisDefinition& axis : kAxes) {
-    const std::string name = axis.axis;
-    const bool length = std::string_view(axis.unit) == "m";
-    const bool speed = std::string_view(axis.unit) == "m/s";
-    add("Mean absolute error " + name, [&](const CampaignStatistics& s) -> std::string {
-      const AxisError* e = FindAxis(s, name);
-      if (e == nullptr) return "-";
-      // The thesis reports lengths in cm and speeds in cm/s.
-      const double scale = length || speed ? 100.0 : 1.0;
-      const char* format = length || speed ? "%.2f" : "%.3f";
-      const std::string unit = length ? "cm" : speed ? "cm/s" : axis.unit;
-      return Format(format, e->mean * scale) + " " + unit + " [" +
-             Format(format, e->interval95.low * scale) + ", " +
-             Format(format, e->interval95.high * scale) + "]";
-    });
-  }
-  add("RMS position error", [](const CampaignStatistics& s) {
-    return s.rms_position ? Format("%.2f cm", *s.rms_position * 100.0) : std::string("-");
+  add("Max total time",
+      [&](const CampaignStatistics& s) { return seconds(s.total_time, &SummaryStatistics::max); });
+  add("Packages placed in their slot", [](const CampaignStatistics& s) {
+    return Ratio(s.counts.packages_placed, s.counts.packages_total,
+                 s.counts.packages_total > 0
+                     ? std::optional<double>(static_cast<double>(s.counts.packages_placed) /
+                                             s.counts.packages_total)
+                     : std::nullopt);
   });
+  // Table 6.3 reports the errors while picking; the whole flight's are Figure 6.10's.
+  for (const bool picking : {true, false}) {
+    for (const AxisDefinition& axis : kAxes) {
+      const std::string name = axis.axis;
+      const bool length = std::string_view(axis.unit) == "m";
+      const bool speed = std::string_view(axis.unit) == "m/s";
+      add(std::string("MAE ") + name + (picking ? " while picking" : " over the flight"),
+          [&, picking](const CampaignStatistics& s) -> std::string {
+            const AxisError* e = FindAxis(picking ? s.picking_errors : s.errors, name);
+            if (e == nullptr) return "-";
+            // The thesis reports lengths in cm and speeds in cm/s.
+            const double scale = length || speed ? 100.0 : 1.0;
+            const char* format = length || speed ? "%.2f" : "%.3f";
+            const std::string unit = length ? "cm" : speed ? "cm/s" : axis.unit;
+            return Format(format, e->mean * scale) + " " + unit + " [" +
+                   Format(format, e->interval95.low * scale) + ", " +
+                   Format(format, e->interval95.high * scale) + "]";
+          });
+    }
+    add(std::string("RMS position error") + (picking ? " while picking" : " over the flight"),
+        [picking](const CampaignStatistics& s) {
+          const std::optional<double>& rms = picking ? s.picking_rms_position : s.rms_position;
+          return rms ? Format("%.2f cm", *rms * 100.0) : std::string("-");
+        });
+  }
   PrintTable(out, header, rows);
   out << "  ([a, b]: bootstrap 95% interval over trials)\n\n";
 
@@ -258,6 +276,15 @@ void WriteJson(std::ostream& out, const std::vector<CampaignStatistics>& campaig
           << JsonNumber(e.interval95.high) << "], \"unit\": " << JsonString(e.unit) << "}";
     }
     out << "}, \"rms_position_m\": " << JsonOptional(s.rms_position)
+        << ",\n   \"picking_tracked_trials\": " << s.picking_tracked_trials
+        << ", \"picking_mean_absolute_error\": {";
+    for (std::size_t a = 0; a < s.picking_errors.size(); ++a) {
+      const AxisError& e = s.picking_errors[a];
+      out << (a > 0 ? ", " : "") << JsonString(e.axis) << ": {\"mean\": " << JsonNumber(e.mean)
+          << ", \"ci95\": [" << JsonNumber(e.interval95.low) << ", "
+          << JsonNumber(e.interval95.high) << "], \"unit\": " << JsonString(e.unit) << "}";
+    }
+    out << "}, \"picking_rms_position_m\": " << JsonOptional(s.picking_rms_position)
         << ",\n   \"failure_modes\": [";
     for (std::size_t f = 0; f < s.failure_modes.size(); ++f) {
       const FailureModeCount& m = s.failure_modes[f];
@@ -354,6 +381,15 @@ void WriteCsv(std::ostream& out, const std::vector<CampaignStatistics>& campaign
     }
   }
   row("rms_position", "m", [&](const CampaignStatistics& s) { return optional(s.rms_position); });
+  for (const AxisDefinition& axis : kAxes) {
+    const std::string name = axis.axis;
+    row("picking_mae_" + name, axis.unit, [&](const CampaignStatistics& s) {
+      const AxisError* e = FindAxis(s.picking_errors, name);
+      return e == nullptr ? std::string() : JsonNumber(e->mean);
+    });
+  }
+  row("picking_rms_position", "m",
+      [&](const CampaignStatistics& s) { return optional(s.picking_rms_position); });
   std::set<std::string> modes;
   for (const CampaignStatistics& s : campaigns) {
     for (const FailureModeCount& f : s.failure_modes) modes.insert(f.failure_mode);
@@ -443,21 +479,27 @@ CampaignStatistics ComputeStatistics(const TrialDatabase& database, std::int64_t
   s.pick_time = Summarise(s.pick_times);
   s.total_time = Summarise(s.total_times);
 
-  const std::vector<TrackingMetrics> tracking = database.Tracking(campaign_id);
-  s.tracked_trials = static_cast<int>(tracking.size());
-  if (!tracking.empty()) {
+  // Means over trials, each axis with its bootstrap interval (the same seeds for both phases).
+  const auto summarise_errors = [&options](const std::vector<TrackingMetrics>& tracking,
+                                           int* trials, std::vector<AxisError>* errors,
+                                           std::optional<double>* rms_position) {
+    *trials = static_cast<int>(tracking.size());
+    if (tracking.empty()) return;
     std::uint64_t axis_seed = options.bootstrap_seed;
     for (const AxisDefinition& axis : kAxes) {
       std::vector<double> values;
       for (const TrackingMetrics& m : tracking) values.push_back(m.*axis.field);
-      s.errors.push_back(
+      errors->push_back(
           AxisError{axis.axis, axis.unit, Mean(values),
                     BootstrapMeanInterval(values, options.bootstrap_resamples, axis_seed++)});
     }
     std::vector<double> rms;
     for (const TrackingMetrics& m : tracking) rms.push_back(m.rms_position);
-    s.rms_position = Mean(rms);
-  }
+    *rms_position = Mean(rms);
+  };
+  summarise_errors(database.Tracking(campaign_id), &s.tracked_trials, &s.errors, &s.rms_position);
+  summarise_errors(database.Tracking(campaign_id, TrialDatabase::TrackingPhase::kPicking),
+                   &s.picking_tracked_trials, &s.picking_errors, &s.picking_rms_position);
   s.failure_modes = database.FailureModes(campaign_id);
   s.injected_vs_diagnosed = BuildConfusionMatrix(database.InjectedVsDiagnosedFaults(campaign_id));
   return s;

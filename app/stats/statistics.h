@@ -54,9 +54,15 @@ struct CampaignStatistics {
   std::optional<SummaryStatistics> total_time;  // s
   std::vector<double> pick_times;               // s, in trial order (Figure 6.11)
   std::vector<double> total_times;              // s
-  int tracked_trials = 0;                       // trials with tracking metrics
-  std::vector<AxisError> errors;                // x, y, z, yaw, vx, vy, vz; empty if untracked
-  std::optional<double> rms_position;           // m, mean over trials
+  // Tracking errors over the whole flight (Figure 6.10's bars).
+  int tracked_trials = 0;              // trials with tracking metrics
+  std::vector<AxisError> errors;       // x, y, z, yaw, vx, vy, vz; empty if untracked
+  std::optional<double> rms_position;  // m, mean over trials
+  // The same while picking (Table 6.3's phase: app/trials/pick_observer.h PickingIntervals),
+  // over the trials that picked; empty from a database made before picking_tracking.
+  int picking_tracked_trials = 0;
+  std::vector<AxisError> picking_errors;
+  std::optional<double> picking_rms_position;   // m
   std::vector<FailureModeCount> failure_modes;  // Table 6.4, most frequent first
   ConfusionMatrix injected_vs_diagnosed;        // issue 16 (confusion_matrix.h)
   // 95 % intervals of the two success rates (issue 17); empty with the rate.

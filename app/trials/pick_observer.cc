@@ -82,6 +82,28 @@ std::vector<PickRecord> PicksFromTrace(const std::vector<dsl::TraceRecord>& trac
   return picks;
 }
 
+std::vector<TimeInterval> PickingIntervals(const std::vector<dsl::TraceRecord>& trace) {
+  std::vector<TimeInterval> intervals;
+  std::optional<double> open;  // start of the attempt in progress
+  const auto close = [&](double t) {
+    if (open && t > *open) intervals.push_back({*open, t});
+    open.reset();
+  };
+  for (const dsl::TraceRecord& record : trace) {
+    if (record.kind != dsl::TraceRecord::Kind::kNote) continue;
+    const std::string_view what = record.event;
+    if (what == "visual_servo_pre_pick") {
+      close(record.time);
+      if (LeadingId(record.detail, "marker ")) open = record.time;  // not "refused: ..."
+    } else if (what == "gripper_engaged" || what == "abort_controllers" ||
+               what == "object_dropped" || what == "gripper_release") {
+      close(record.time);
+    }
+  }
+  if (!trace.empty()) close(trace.back().time);
+  return intervals;
+}
+
 PackageTally ObservePackages(const std::vector<dsl::TraceRecord>& trace,
                              const world::WorldDescription& world,
                              const world::Simulation& simulation) {

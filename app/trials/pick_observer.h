@@ -23,6 +23,14 @@ namespace sortie::app {
 std::vector<PickRecord> PicksFromTrace(const std::vector<dsl::TraceRecord>& trace,
                                        const world::WorldDescription& world);
 
+// The picking phase of a trace, over which Table 6.3 reports its tracking errors ("error in
+// quadrotor position and yaw for picking an object"): each pick attempt, from its servo to the
+// package (an accepted visual_servo_pre_pick note) until the first of gripper_engaged (held),
+// abort_controllers (the attempt given up), object_dropped, gripper_release or another
+// visual_servo_pre_pick; an attempt still open at the end of the trace ends at its last record.
+// The retreat after a failed attempt and the carrying and placing are not picking.
+std::vector<TimeInterval> PickingIntervals(const std::vector<dsl::TraceRecord>& trace);
+
 struct PackageTally {
   std::vector<PickRecord> picks;  // success: released in its destination slot, per the world
   int placed = 0;                 // packages resting in their destination slot at the end

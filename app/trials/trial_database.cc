@@ -255,6 +255,25 @@ CREATE TABLE injected_faults (
   PRIMARY KEY (campaign_id, trial_index, fault_index),
   FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
 ) WITHOUT ROWID;
+
+-- Issue 16: the tracking errors while picking (Table 6.3's phase: each pick attempt from the
+-- servo to the package until held or given up), beside the whole flight's in `tracking`.
+-- Same columns; a trial that never picked has no row.
+CREATE TABLE picking_tracking (
+  campaign_id  INTEGER NOT NULL,
+  trial_index  INTEGER NOT NULL,
+  mae_x        REAL NOT NULL,
+  mae_y        REAL NOT NULL,
+  mae_z        REAL NOT NULL,
+  mae_yaw      REAL NOT NULL,
+  mae_vx       REAL NOT NULL,
+  mae_vy       REAL NOT NULL,
+  mae_vz       REAL NOT NULL,
+  rms_position REAL NOT NULL,
+  samples      INTEGER NOT NULL,
+  PRIMARY KEY (campaign_id, trial_index),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
+) WITHOUT ROWID;
 )sql";
 
 // The migrations: kMigrations[v - 1] takes version v to v + 1.
@@ -433,7 +452,8 @@ struct TrialDatabase::Impl {
   std::unique_ptr<Statement> begin, commit;
   std::unique_ptr<Statement> insert_trial, insert_transition, insert_pick, insert_tracking,
       insert_samples;
-  std::unique_ptr<Statement> insert_injected_fault;  // issue 16; prepared on first use
+  std::unique_ptr<Statement> insert_injected_fault;    // issue 16; prepared on first use
+  std::unique_ptr<Statement> insert_picking_tracking;  // issue 16; prepared on first use
   bool empty_sqlite = false;  // Identify() found an sqlite file without any schema
 
   ~Impl() {
@@ -445,6 +465,7 @@ struct TrialDatabase::Impl {
     insert_tracking.reset();
     insert_samples.reset();
     insert_injected_fault.reset();
+    insert_picking_tracking.reset();
     if (db != nullptr) sqlite3_close_v2(db);
   }
 
@@ -719,6 +740,25 @@ struct TrialDatabase::Impl {
           "detail, took_effect, effect_time, effect) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
     }
     return *insert_injected_fault;
+  }
+
+  // Issue 16: whether the database has the picking_tracking table (a version-2 file made before
+  // it has not: its trials' picking-phase errors are not kept, and read back as none).
+  bool HasPickingTracking() const {
+    Statement table(db, path_text,
+                    "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = "
+                    "'picking_tracking'");
+    return table.Step() && table.Int(0) > 0;
+  }
+  Statement* InsertPickingTracking() {
+    if (!insert_picking_tracking && HasPickingTracking()) {
+      insert_picking_tracking = std::make_unique<Statement>(
+          db, path_text,
+          "INSERT INTO picking_tracking (campaign_id, trial_index, mae_x, mae_y, mae_z, mae_yaw, "
+          "mae_vx, mae_vy, mae_vz, rms_position, samples) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+          "?8, ?9, ?10, ?11)");
+    }
+    return insert_picking_tracking.get();
   }
 
   // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.
@@ -1091,9 +1131,8 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
       pick.Run();
     }
 
-    if (result.tracking) {
-      const TrackingMetrics& m = *result.tracking;
-      impl.insert_tracking->Bind(1, campaign_id)
+    const auto insert_tracking = [&](Statement& insert, const TrackingMetrics& m) {
+      insert.Bind(1, campaign_id)
           .Bind(2, static_cast<std::int64_t>(trial_index))
           .Bind(3, m.mae_x)
           .Bind(4, m.mae_y)
@@ -1104,7 +1143,13 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
           .Bind(9, m.mae_vz)
           .Bind(10, m.rms_position)
           .Bind(11, m.samples);
-      impl.insert_tracking->Run();
+      insert.Run();
+    };
+    if (result.tracking) insert_tracking(*impl.insert_tracking, *result.tracking);
+    if (result.picking_tracking) {
+      if (Statement* insert = impl.InsertPickingTracking()) {
+        insert_tracking(*insert, *result.picking_tracking);
+      }
     }
 
     Statement& samples = *impl.insert_samples;
@@ -1150,9 +1195,10 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
     impl.commit->Run();
   } catch (...) {
     // Nothing of a failed trial stays. Bindings may point into `result`: clear them.
-    for (Statement* s : {impl.insert_trial.get(), impl.insert_transition.get(),
-                         impl.insert_pick.get(), impl.insert_tracking.get(),
-                         impl.insert_samples.get(), impl.insert_injected_fault.get()}) {
+    for (Statement* s :
+         {impl.insert_trial.get(), impl.insert_transition.get(), impl.insert_pick.get(),
+          impl.insert_tracking.get(), impl.insert_samples.get(), impl.insert_injected_fault.get(),
+          impl.insert_picking_tracking.get()}) {
       if (s != nullptr) s->Reset();
     }
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -1245,6 +1291,18 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
                                    tracking.Real(3), tracking.Real(4), tracking.Real(5),
                                    tracking.Real(6), tracking.Real(7), tracking.Int(8)};
     }
+    if (impl.HasPickingTracking()) {  // issue 16
+      Statement picking(impl.db, impl.path_text,
+                        "SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, "
+                        "rms_position, samples FROM picking_tracking WHERE campaign_id = ?1 AND "
+                        "trial_index = ?2");
+      picking.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+      if (picking.Step()) {
+        r.picking_tracking = TrackingMetrics{picking.Real(0), picking.Real(1), picking.Real(2),
+                                             picking.Real(3), picking.Real(4), picking.Real(5),
+                                             picking.Real(6), picking.Real(7), picking.Int(8)};
+      }
+    }
     r.samples = ReadSamples(campaign_id, trial_index);
 
     if (impl.HasInjectedFaults()) {  // issue 16
@@ -1326,11 +1384,15 @@ std::vector<PickRecord> TrialDatabase::Picks(std::int64_t campaign_id) const {
   return picks;
 }
 
-std::vector<TrackingMetrics> TrialDatabase::Tracking(std::int64_t campaign_id) const {
+std::vector<TrackingMetrics> TrialDatabase::Tracking(std::int64_t campaign_id,
+                                                     TrackingPhase phase) const {
   impl_->RequireCampaign(campaign_id);
+  if (phase == TrackingPhase::kPicking && !impl_->HasPickingTracking()) return {};
   Statement select(impl_->db, impl_->path_text,
-                   "SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, rms_position, "
-                   "samples FROM tracking WHERE campaign_id = ? ORDER BY trial_index");
+                   std::string("SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, "
+                               "rms_position, samples FROM ") +
+                       (phase == TrackingPhase::kPicking ? "picking_tracking" : "tracking") +
+                       " WHERE campaign_id = ? ORDER BY trial_index");
   select.Bind(1, campaign_id);
   std::vector<TrackingMetrics> metrics;
   while (select.Step()) {

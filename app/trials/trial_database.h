@@ -223,7 +223,11 @@ class TrialDatabase {
   std::vector<PickRecord> Picks(std::int64_t campaign_id) const;  // by trial, then pick order
   // By trial index, then fault order; a database created before the table: no faults (issue 16).
   std::vector<InjectedVsDiagnosed> InjectedVsDiagnosedFaults(std::int64_t campaign_id) const;
-  std::vector<TrackingMetrics> Tracking(std::int64_t campaign_id) const;  // by trial index
+  // By trial index: over the whole flight (table tracking) or while picking (picking_tracking,
+  // trials that picked; none from a database made before the table).
+  enum class TrackingPhase { kFlight, kPicking };
+  std::vector<TrackingMetrics> Tracking(std::int64_t campaign_id,
+                                        TrackingPhase phase = TrackingPhase::kFlight) const;
 
   // The input files of a campaign, in order (empty for a version-1 campaign).
   std::vector<CampaignFile> CampaignFiles(std::int64_t campaign_id) const;

@@ -124,10 +124,13 @@ struct TrialResult {
   int packages_total = 0;  // packages the trial was given (the pick-success denominator)
   std::vector<PickRecord> picks;
   std::optional<TrackingMetrics> tracking;  // empty if the vehicle never flew
-  double sim_time = 0.0;                    // s of simulated (mission-clock) time
-  double wall_time = 0.0;                   // s of wall time; Campaign measures and sets it
-  std::vector<dsl::TraceRecord> trace;      // every engine record, in sequence order
-  TrialSamples samples;                     // time series (`--samples`); empty when off
+  // The same while picking (Table 6.3; PickingIntervals in pick_observer.h); empty if it never
+  // picked.
+  std::optional<TrackingMetrics> picking_tracking;
+  double sim_time = 0.0;                // s of simulated (mission-clock) time
+  double wall_time = 0.0;               // s of wall time; Campaign measures and sets it
+  std::vector<dsl::TraceRecord> trace;  // every engine record, in sequence order
+  TrialSamples samples;                 // time series (`--samples`); empty when off
   // Not stored in the trial database (trace and picks say the same to a reader):
   std::string final_state;            // the engine's state when the trial ended
   TrialEnd end = TrialEnd::kTimeout;  // why the runner stopped it

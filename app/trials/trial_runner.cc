@@ -153,6 +153,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   result.end = ending.end;
   result.sim_time = hardware.time();
   result.tracking = robot.tracking_metrics();
+  result.picking_tracking = robot.TrackingMetricsDuring(PickingIntervals(trace.records()));
   result.trackers = robot.tracker_usage();
   result.final_state = engine->state_name();
   if (samples) result.samples = samples->Finish();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "tests/app/behaviours/behaviour_harness.h"
 
@@ -43,6 +44,59 @@ TEST(RobotSystem, FliesToAGoalWithTheAccelerationTrackerAndMeasuresTracking) {
   EXPECT_LT(metrics->rms_position, 0.1);
   EXPECT_GT(harness.robot().tracker_usage().acceleration_periods, 0);
   EXPECT_EQ(harness.robot().tracker_usage().mpc_periods, 0);
+}
+
+// A reference that runs away: 1e20 m off after 2 s (seeds 37 and 57 of the default campaign
+// diverged to 1e222 m in the servo; the campaign's MAE then read 1e62 cm).
+class RunawayReference : public controllers::ReferenceTrajectory {
+ public:
+  explicit RunawayReference(const Eigen::Vector3d& hold) : hold_(hold) {}
+  controllers::ReferencePoint Evaluate(double t) const override {
+    controllers::ReferencePoint point;
+    point.position = t < 2.0 ? hold_ : Eigen::Vector3d(1e20, -1e20, hold_.z());
+    return point;
+  }
+  double Duration() const override { return 1e9; }
+
+ private:
+  Eigen::Vector3d hold_;
+};
+
+TEST(RobotSystem, ADivergedReferenceNeverEntersTheTrackingErrors) {
+  BehaviourHarness harness;
+  TakeOffOnTheAutopilot(harness);
+  const Eigen::Vector3d hold = harness.robot().vehicle().position;
+  ASSERT_TRUE(harness.robot().Track(std::make_unique<RunawayReference>(hold), harness.now()));
+  harness.RunFor(4.0);
+  // The monitor declares the divergence (1 m for 0.5 s): critical, latched.
+  EXPECT_EQ(harness.robot().uav_status(), controllers::ControllerStatus::kCritical);
+  const auto metrics = harness.robot().tracking_metrics();
+  ASSERT_TRUE(metrics.has_value());
+  // Only the 2 s of holding count: the diverging periods and those after critical do not.
+  EXPECT_NEAR(static_cast<double>(metrics->samples), 200.0, 2.0);
+  EXPECT_LT(metrics->mae_x, 0.05);
+  EXPECT_LT(metrics->rms_position, 0.1);
+  EXPECT_NEAR(static_cast<double>(harness.robot().tracker_usage().excluded_tracking_periods), 200.0,
+              2.0);
+}
+
+TEST(RobotSystem, TrackingErrorsDuringIntervalsCountOnlyThePeriodsInside) {
+  BehaviourHarness harness;
+  TakeOffOnTheAutopilot(harness);
+  const double start = harness.now();
+  ASSERT_TRUE(harness.robot().FlyTo(harness.robot().vehicle().position + Eigen::Vector3d(0.5, 0, 0),
+                                    0.0, harness.now()));
+  harness.RunFor(6.0);
+  const auto all = harness.robot().tracking_metrics();
+  const auto first_second = harness.robot().TrackingMetricsDuring({{start, start + 1.0}});
+  const auto two_spans =
+      harness.robot().TrackingMetricsDuring({{start, start + 1.0}, {start + 3.0, start + 4.0}});
+  ASSERT_TRUE(all && first_second && two_spans);
+  EXPECT_NEAR(static_cast<double>(first_second->samples), 100.0, 2.0);  // 100 Hz
+  EXPECT_NEAR(static_cast<double>(two_spans->samples), 200.0, 2.0);
+  EXPECT_GT(all->samples, two_spans->samples);
+  EXPECT_FALSE(harness.robot().TrackingMetricsDuring({}).has_value());
+  EXPECT_FALSE(harness.robot().TrackingMetricsDuring({{0.0, start}}).has_value());  // landed
 }
 
 TEST(RobotSystem, TheMpcTrackerFliesTheNextReferenceNotTheCurrentOne) {

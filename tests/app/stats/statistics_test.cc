@@ -55,6 +55,9 @@ void BuildKnownDatabase(const std::filesystem::path& path) {
       (1, 2, 0.03, 0.02, 0.01, 0.03, 0.01, 0.01, 0.01, 0.03, 100),
       (1, 3, 0.04, 0.02, 0.01, 0.03, 0.01, 0.01, 0.01, 0.05, 100),
       (2, 0, 0.05, 0.05, 0.02, 0.04, 0.02, 0.02, 0.02, 0.07, 100);
+    INSERT INTO picking_tracking VALUES
+      (1, 0, 0.02, 0.01, 0.005, 0.02, 0.01, 0.01, 0.01, 0.02, 40),
+      (1, 1, 0.04, 0.01, 0.005, 0.04, 0.01, 0.01, 0.01, 0.04, 40);
   )sql");
   ASSERT_EQ(result, "");
 }
@@ -148,11 +151,17 @@ TEST(Statistics, TableShowsThesisUnitsAndBothTables) {
   const std::string text = out.str();
   for (const char* expected :
        {"Campaign 1: pick_place on worlds/warehouse.toml, controller acceleration",
-        "5/5 trials, seeds 1000..1004", "Pick success rate         3/5 (60.0%)",
-        "Overall success rate      2/5 (40.0%)", "Min pick time             6.5 s",
-        "Mean pick time            14.3 s", "Max pick time             25.0 s",
-        "Mean absolute error x     2.50 cm [1.50, 3.50]",
-        "Mean absolute error yaw   0.030 rad [0.030, 0.030]",
+        "5/5 trials, seeds 1000..1004", "Pick success rate                    3/5 (60.0%)",
+        "Overall success rate                 2/5 (40.0%)",
+        "Min pick time                        6.5 s", "Mean pick time                       14.3 s",
+        "Max pick time                        25.0 s",
+        "Packages placed in their slot        2/5 (40.0%)",
+        // Table 6.3's phase (2 trials picked) beside the whole flight (4 tracked trials).
+        "MAE x while picking                  3.00 cm [2.00, 4.00]",
+        "MAE yaw while picking                0.030 rad [0.020, 0.040]",
+        "RMS position error while picking     3.00 cm",
+        "MAE x over the flight                2.50 cm [1.50, 3.50]",
+        "MAE yaw over the flight              0.030 rad [0.030, 0.030]",
         "camera_stopped           Camera stops responding due to driver errors   2",
         "gripper_failed_to_hold   Gripper failed to hold onto object             1",
         "total                                                                   3"}) {

@@ -127,7 +127,8 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
       "campaign_files\ncampaign_parameters\ncampaign_summary\ncampaigns\nfailure_modes\n"
-      "hardware_trials\ninjected_faults\nmeta\npick_times\npicks\nrejections\ntracking\n"
+      "hardware_trials\ninjected_faults\nmeta\npick_times\npicking_tracking\npicks\nrejections\n"
+      "tracking\n"
       "tracking_summary\ntransitions\ntrial_samples\ntrials\n");
 }
 

@@ -37,7 +37,7 @@ TEST(CheckCommand, ShippedMissionsAreCleanOfErrors) {
   const CommandRun run = Check({Mission("uav_basic.mission"), Mission("pick_place.mission"),
                                 Mission("visual_servo.mission")});
   EXPECT_EQ(run.code, kExitOk) << run.err;
-  EXPECT_NE(run.out.find("pick_place.mission: ok, 16 states"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("pick_place.mission: ok, 18 states"), std::string::npos) << run.out;
 }
 
 TEST(CheckCommand, PickPlaceAndVisualServoHaveNoWarningsAtAll) {

@@ -126,7 +126,12 @@ TEST_F(RunCommandTest, TheMpcFliesWhenAskedAndTheCampaignRecordsIt) {
   EXPECT_EQ(stats.code, kExitOk) << stats.err;
   EXPECT_NE(stats.out.find("campaign 1 (mpc)   campaign 2 (acceleration)"), std::string::npos)
       << stats.out;
-  EXPECT_NE(stats.out.find("Mean absolute error z"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("MAE z over the flight"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("MAE z while picking"), std::string::npos) << stats.out;
+  // Each tracker's integral action is reported as the addition to the thesis it is.
+  EXPECT_NE(stats.out.find("acceleration  (6.1)-(6.6) + integral action"), std::string::npos)
+      << stats.out;
+  EXPECT_NE(stats.out.find("mpc           MPC of §6.3.2"), std::string::npos) << stats.out;
 }
 
 TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {

@@ -421,12 +421,12 @@ TEST(PickPlaceTrial, LowBatteryLands) {
   const TrialResult result = RunTrial(loaded->setup, 1);
   EXPECT_TRUE(Injected(result, "battery_sag")) << Faults(result);
   EXPECT_TRUE(Fired(result, "LowBattery")) << Faults(result);
-  EXPECT_EQ(result.final_state, "Sorted") << Faults(result);
-  // Landed without every package: `success when all_placed` fails. A sagging battery is no
-  // Table 6.4 mode and the diagnosis reads no fault record, so the mission's own reading stands.
+  // The battery-return path ends in the mission's declared failure (not a Table 6.4 mode; the
+  // diagnosis reads no fault record, and a declared mode is never replaced).
+  EXPECT_EQ(result.final_state, "LandedOnLowBattery") << Faults(result);
   EXPECT_EQ(result.outcome, TrialOutcome::kFailure);
-  EXPECT_EQ(result.failure_mode, failure_mode::kSuccessConditionUnmet) << Faults(result);
-  EXPECT_NE(result.failure_detail.find("all_placed"), std::string::npos) << Faults(result);
+  EXPECT_EQ(result.failure_mode, "low_battery") << Faults(result);
+  EXPECT_EQ(result.end, TrialEnd::kFinal) << Faults(result);
   EXPECT_NE(result.failure_mode, failure_mode::kCrash);
   EXPECT_LT(result.sim_time, kFaultTrialTime);
   EXPECT_EQ(result.packages_placed, 0);

@@ -197,99 +197,75 @@ int RunCommand(const CommandContext& context) {
                    "--trials), or read its transitions from the database (docs/database.md)\n";
     return kExitUsage;
   }
-  // --resume finishes a campaign with what it was created with: its mission, world, fault
-  // scenario and engine come from its record, not from this command line's defaults; an option
-  // given here that differs from the record is refused, naming it (issue 17).
+  // --resume finishes a campaign with what it was created with (issue 17): its mission and every
+  // file it read, its engine, tracker, --set overrides, max time and sample rate come from its
+  // record, not from this command line's defaults. An option given here that differs from the
+  // record, a recorded file whose content changed, or another sortie is refused with exit 2,
+  // naming what differs, before anything runs.
   const std::string db_path = values["db"].as<std::string>();
-  std::optional<CampaignRecord> resumed;
+  std::optional<ResumedCampaign> resumed;
+  dsl::CheckOptions check_options = CheckOptionsFromSet(values);  // issue 15: `--set NAME=VALUE`
   if (resume) {
-    try {
-      TrialDatabase::Options read_only;
-      read_only.mode = TrialDatabase::Mode::kReadOnly;
-      const TrialDatabase reader(db_path, read_only);
-      const std::int64_t asked = values["resume"].as<std::int64_t>();
-      const std::int64_t id = asked > 0 ? asked : reader.LatestCampaign().value_or(0);
-      if (id == 0) {
-        context.err << "sortie run: " << db_path << ": no campaign to resume\n";
-        return kExitUsage;
-      }
-      resumed = reader.ReadCampaign(id);
-    } catch (const TrialDatabaseError& error) {
-      context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    resumed = ReadResumedCampaign(db_path, values["resume"].as<std::int64_t>(), context.err);
+    if (!resumed) return kExitUsage;
+    const bool options_agree = ResumeOptionsAgree(*resumed, values, context.err);
+    if (!ResumedOverrides(resumed->parameters, resumed->record.id, context.err, &check_options) ||
+        !options_agree) {
       return kExitUsage;
     }
-    const auto refuse = [&](const std::string& what, const std::string& recorded,
-                            const std::string& given) {
-      context.err << "sortie run: campaign " << resumed->id << " was run with " << what << " '"
-                  << recorded << "', not '" << given << "'; refusing to mix results\n";
-    };
-    if (values.count("world") && values["world"].as<std::string>() != resumed->world) {
-      refuse("world", resumed->world, values["world"].as<std::string>());
+    engine = ParseEngineKind(resumed->record.engine);
+    controller = ParseTrackingController(resumed->record.controller);
+    if (!engine || !controller) {
+      context.err << "sortie run: campaign " << resumed->record.id << " was run with engine '"
+                  << resumed->record.engine << "' and controller '" << resumed->record.controller
+                  << "', which this sortie does not have\n";
       return kExitUsage;
     }
-    if (values.count("faults") &&
-        values["faults"].as<std::string>() != resumed->fault_scenario_path) {
-      refuse("fault scenario", resumed->fault_scenario_path, values["faults"].as<std::string>());
+    const std::vector<std::string> changed = ChangedCampaignFiles(resumed->files);
+    if (!changed.empty()) {
+      RefuseResume(*resumed, changed, context.err);
       return kExitUsage;
     }
-    if (values.count("no-faults") && !resumed->fault_scenario_path.empty()) {
-      refuse("fault scenario", resumed->fault_scenario_path, "--no-faults");
-      return kExitUsage;
-    }
-    if (!values["engine"].defaulted() && EngineKindName(*engine) != resumed->engine) {
-      refuse("engine", resumed->engine, EngineKindName(*engine));
-      return kExitUsage;
-    }
-    const auto recorded_engine = ParseEngineKind(resumed->engine);
-    if (!recorded_engine) {
-      context.err << "sortie run: campaign " << resumed->id << " was run with engine '"
-                  << resumed->engine << "', which this sortie does not have\n";
-      return kExitUsage;
-    }
-    engine = recorded_engine;
   }
 
   // Load everything before anything runs: bad input exits 2 with its location.
   std::string faults_path;
   if (resumed) {
-    faults_path = resumed->fault_scenario_path;
+    faults_path = resumed->faults_path;
   } else if (values.count("faults")) {
     faults_path = values["faults"].as<std::string>();
   } else if (default_campaign && values.count("no-faults") == 0) {
     faults_path = ShippedPath("missions/faults/thesis_mix.toml");
   }
-  const std::string mission_path = values.count("mission") ? values["mission"].as<std::string>()
-                                   : resumed               ? resumed->mission_path
-                                             : ShippedPath("missions/pick_place.mission");
-  // Issue 15: `--set NAME=VALUE` overrides; a resumed campaign re-applies the ones it recorded.
-  dsl::CheckOptions check_options = CheckOptionsFromSet(values);
-  if (resumed) {
-    try {
-      TrialDatabase::Options read_only;
-      read_only.mode = TrialDatabase::Mode::kReadOnly;
-      if (!ResumedOverrides(TrialDatabase(db_path, read_only).CampaignParameters(resumed->id),
-                            resumed->id, context.err, &check_options)) {
-        return kExitUsage;
-      }
-    } catch (const TrialDatabaseError& error) {
-      context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
-      return kExitUsage;
-    }
-  }
+  const std::string mission_path = resumed ? resumed->mission_path
+                                   : values.count("mission")
+                                       ? values["mission"].as<std::string>()
+                                       : ShippedPath("missions/pick_place.mission");
+  const std::string events_path = resumed                  ? resumed->events_path
+                                  : values.count("events") ? values["events"].as<std::string>()
+                                                           : "";
   LoadedRun loaded;
   if (!LoadRun(mission_path,
-               resumed                 ? resumed->world
+               resumed                 ? resumed->world_path
                : values.count("world") ? values["world"].as<std::string>()
                                        : "",
                faults_path, context.err, &loaded, check_options)) {
     return loaded.exit_code;
   }
-  if (resumed && Sha256Hex(loaded.faults_text) != resumed->fault_scenario_hash &&
-      !(resumed->fault_scenario_hash.empty() && loaded.faults_text.empty())) {
-    context.err << "sortie run: campaign " << resumed->id << ": the fault scenario " << faults_path
-                << " changed since the campaign was created; refusing to mix "
-                << "results\n";
-    return kExitUsage;
+  if (resumed) {
+    // The files read now against the recorded ones (an import added by an edit, say).
+    std::vector<CampaignFile> files;
+    std::string content_error;
+    if (!CollectCampaignFiles(loaded, mission_path, faults_path, events_path, &files,
+                              &content_error)) {
+      context.err << "sortie run: " << content_error << "\n";
+      return kExitUsage;
+    }
+    const std::vector<std::string> differences = CampaignFileListDifferences(resumed->files, files);
+    if (!differences.empty()) {
+      RefuseResume(*resumed, differences, context.err);
+      return kExitUsage;
+    }
   }
   if (values.count("hardware")) {
     return RunOnHardware(values["hardware"].as<std::string>(), mission_path, loaded, values,
@@ -303,14 +279,17 @@ int RunCommand(const CommandContext& context) {
   setup.octree = loaded.octree;
   setup.faults = loaded.faults;
   setup.engine = *engine;
-  setup.max_sim_time = values["max-time"].as<double>();
+  setup.robot.tracking_controller = controller.value_or(TrackingController::kAcceleration);
+  setup.max_sim_time = resumed ? resumed->record.max_time : values["max-time"].as<double>();
   if (!std::isfinite(setup.max_sim_time) || setup.max_sim_time <= 0.0) {
     context.err << "sortie run: --max-time must be a positive number of simulated seconds, got "
                 << values["max-time"].as<double>() << "\n";
     return kExitUsage;
   }
   setup.keep_trace = true;
-  if (const auto rate = ParseSampleRate(values["samples"].as<std::string>())) {
+  if (resumed) {
+    setup.sample_rate_hz = resumed->record.sample_rate;  // as the campaign's other trials (0: none)
+  } else if (const auto rate = ParseSampleRate(values["samples"].as<std::string>())) {
     setup.sample_rate_hz = *rate;
   } else {
     context.err << "sortie run: --samples must be a rate in Hz (at most 1000) or off, got '"
@@ -319,8 +298,7 @@ int RunCommand(const CommandContext& context) {
   }
   {
     std::string error;
-    auto script = UnattendedOperatorScript(
-        *setup.model, values.count("events") ? values["events"].as<std::string>() : "", &error);
+    auto script = UnattendedOperatorScript(*setup.model, events_path, &error);
     if (!script) {
       context.err << "sortie run: " << error << "\n";
       return kExitUsage;
@@ -379,51 +357,21 @@ int RunCommand(const CommandContext& context) {
                 << seed_text << "'\n";
     return kExitUsage;
   }
+  if (resumed && !ResumedSettingsAgree(*resumed, setup, context.err)) return kExitUsage;
   std::optional<TrialDatabase> database;
   try {
     database.emplace(db_path);
   } catch (const TrialDatabaseError& error) {
-    context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    context.err << "sortie run: " << DatabaseErrorText(db_path, error) << "\n";
     return kExitUsage;
   }
 
   std::optional<CampaignClaim> claim;  // issue 17: one process runs a campaign at a time
   std::int64_t campaign_id = 0;
   try {
-    if (resume) {
-      const std::int64_t asked = values["resume"].as<std::int64_t>();
-      const auto latest = database->LatestCampaign();
-      campaign_id = asked > 0 ? asked : latest.value_or(0);
-      if (campaign_id == 0) {
-        context.err << "sortie run: " << db_path << ": no campaign to resume\n";
-        return kExitUsage;
-      }
-      const CampaignRecord record = database->ReadCampaign(campaign_id);
-      if (record.mission_hash != Sha256Hex(loaded.mission_text)) {
-        context.err << "sortie run: campaign " << campaign_id << " was run with another version of "
-                    << record.mission_path << "; refusing to mix results\n";
-        return kExitUsage;
-      }
-      const auto recorded = ParseTrackingController(record.controller);
-      if (!recorded || (controller && *controller != *recorded)) {
-        context.err << "sortie run: campaign " << campaign_id << " was run with controller '"
-                    << record.controller << "'; refusing to mix results\n";
-        return kExitUsage;
-      }
-      controller = recorded;
-      // Issue 22: a shard resumes its own slice; another --shard is refused.
-      const std::optional<CampaignShard> recorded_shard = ReadCampaignShard(db_path, campaign_id);
-      if (shard && shard != recorded_shard) {
-        context.err << "sortie run: campaign " << campaign_id << " was run as "
-                    << (recorded_shard ? "shard " + std::to_string(recorded_shard->index) + "/" +
-                                             std::to_string(recorded_shard->count)
-                                       : std::string("a whole campaign"))
-                    << ", not --shard " << values["shard"].as<std::string>()
-                    << "; refusing to mix results\n";
-        return kExitUsage;
-      }
-      shard = recorded_shard;
-      setup.sample_rate_hz = record.sample_rate;  // as the campaign's other trials (0: none)
+    if (resumed) {
+      campaign_id = resumed->record.id;
+      shard = resumed->shard;
     } else {
       if (shard && database->LatestCampaign()) {
         context.err << "sortie run: " << db_path << " already holds a campaign; a shard goes into "
@@ -440,13 +388,12 @@ int RunCommand(const CommandContext& context) {
       spec.seed = seed;
       spec.trial_count = trials > 0 ? trials : 1;
       spec.engine = EngineKindName(*engine);
-      spec.controller =
-          TrackingControllerName(controller.value_or(TrackingController::kAcceleration));
+      spec.controller = TrackingControllerName(setup.robot.tracking_controller);
+      spec.controller_config = ControllerConfigJson(setup.robot);
       // Everything else that decides the results, by content (replay needs nothing else).
       std::string content_error;
-      if (!CollectCampaignFiles(loaded, mission_path, faults_path,
-                                values.count("events") ? values["events"].as<std::string>() : "",
-                                &spec.files, &content_error)) {
+      if (!CollectCampaignFiles(loaded, mission_path, faults_path, events_path, &spec.files,
+                                &content_error)) {
         context.err << "sortie run: " << content_error << "\n";
         return kExitUsage;
       }
@@ -459,14 +406,13 @@ int RunCommand(const CommandContext& context) {
     }
     claim.emplace(*database, campaign_id);
   } catch (const TrialDatabaseError& error) {
-    context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    context.err << "sortie run: " << DatabaseErrorText(db_path, error) << "\n";
     return kExitUsage;
   } catch (const CampaignMergeError& error) {
     context.err << "sortie run: " << error.what() << "\n";
     return kExitUsage;
   }
 
-  setup.robot.tracking_controller = controller.value_or(TrackingController::kAcceleration);
   const TrialFunction trial = [&setup](int, std::uint64_t trial_seed) {
     return RunTrial(setup, trial_seed);
   };
@@ -493,7 +439,7 @@ int RunCommand(const CommandContext& context) {
     try {
       database->WriteTrial(campaign_id, 0, TrialSeed(seed, 0), result);
     } catch (const TrialDatabaseError& error) {
-      context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+      context.err << "sortie run: " << DatabaseErrorText(db_path, error) << "\n";
       return kExitUsage;
     }
     context.out << "  logged           campaign " << campaign_id << " in " << db_path << "\n";

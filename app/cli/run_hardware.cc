@@ -155,7 +155,7 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
   try {
     database.emplace(db_path);
   } catch (const TrialDatabaseError& error) {
-    context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    context.err << "sortie run: " << DatabaseErrorText(db_path, error) << "\n";
     return kExitUsage;
   }
 
@@ -198,7 +198,7 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
     spec.notes = "hardware: " + hardware_path;
     campaign_id = database->CreateCampaign(spec);
   } catch (const TrialDatabaseError& error) {
-    context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    context.err << "sortie run: " << DatabaseErrorText(db_path, error) << "\n";
     return kExitUsage;
   }
   context.out << "sortie run: flying " << model.name << " on " << rig.description()
@@ -245,7 +245,7 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
     database->MarkHardwareTrial(campaign_id, 0,
                                 {hardware_path, ReadText(hardware_path), rig.description()});
   } catch (const TrialDatabaseError& error) {
-    context.err << "sortie run: " << db_path << ": " << error.what() << "\n";
+    context.err << "sortie run: " << DatabaseErrorText(db_path, error) << "\n";
     return kExitUsage;
   }
   context.out << "  logged           campaign " << campaign_id << " in " << db_path

@@ -168,6 +168,15 @@ bool ResumedOverrides(const std::vector<CampaignParameter>& recorded, std::int64
   return true;
 }
 
+std::string DatabaseErrorText(const std::string& db_path, const std::exception& error) {
+  const std::string message = error.what();
+  const auto starts_with = [&message](const std::string& prefix) {
+    return message.compare(0, prefix.size(), prefix) == 0;
+  };
+  if (starts_with(db_path + ":") || starts_with("'" + db_path + "'")) return message;
+  return db_path + ": " + message;
+}
+
 void PrintTrace(std::ostream& out, const std::vector<dsl::TraceRecord>& trace) {
   for (const dsl::TraceRecord& record : trace) out << dsl::FormatTraceRecord(record) << "\n";
 }

@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <boost/program_options/variables_map.hpp>
+#include <exception>
 #include <iosfwd>
 #include <memory>
 #include <optional>
@@ -75,6 +76,11 @@ std::vector<CampaignParameter> CampaignParametersOf(const dsl::MissionModel& mod
 // given on the resuming command line must equal them; otherwise false, with the reason on `err`.
 bool ResumedOverrides(const std::vector<CampaignParameter>& recorded, std::int64_t campaign_id,
                       std::ostream& err, dsl::CheckOptions* options);
+
+// A trial database's error for a message "sortie run: TEXT": `error`'s text, which names the
+// file already (TrialDatabaseError's messages start with its path); `db_path` is put in front
+// only of a message that does not start with it. Issue 17: the database is named once.
+std::string DatabaseErrorText(const std::string& db_path, const std::exception& error);
 
 void PrintTrace(std::ostream& out, const std::vector<dsl::TraceRecord>& trace);
 

@@ -1,9 +1,11 @@
 // `sortie run` input handling: every bad input is refused with its location and exit 2 (or 1 for
 // errors in the mission) before anything flies or is written.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -170,6 +172,50 @@ TEST(RunCommandConsole, BadMonitorAndRealtimeArgumentsAreUsageErrorsBeforeAnythi
   EXPECT_NE(factor.err.find("--realtime FACTOR must be in (0, 1000], got 0"), std::string::npos)
       << factor.err;
   EXPECT_FALSE(fs::exists(db));  // refused before the database is opened
+}
+
+// Issue 17: a campaign of a version-1 database (sortie 0.1) recorded its mission's hash but not
+// its imports, world, OctoMap, max time or controller configuration by content, so nothing shows
+// that a resume would run the same campaign: it is refused, and the file is left as it was (not
+// migrated, nothing written beside it).
+TEST_F(RunCommandTest, ResumeRefusesAVersion1CampaignAndLeavesTheFileAsItWas) {
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(Db().c_str(), &db), SQLITE_OK);
+    const std::string sql =
+        std::string(TrialDatabaseSchemaV1Sql()) +
+        "INSERT INTO meta VALUES ('application', 'sortie'), ('schema_version', '1'), "
+        "('created_by', 'sortie 0.1.0');"
+        "PRAGMA application_id = 1397904457; PRAGMA user_version = 1;"
+        "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
+        "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, seed_last, "
+        "trial_count, engine, controller, sortie_version, notes) VALUES ('pick_place', '" +
+        kMission +
+        "', 'abc', 'warehouse.toml', '', '', '', 7, 8, 2, 'interp', "
+        "'acceleration', '0.1.0', '');"
+        "INSERT INTO trials VALUES (1, 0, 7, 'success', NULL, NULL, 2, 2, 80.5, 1.25);";
+    char* error = nullptr;
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK) << error;
+    sqlite3_close(db);
+  }
+  const auto contents = [this] {
+    std::ifstream in(Db(), std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = contents();
+  const CliResult r = RunCli({"--resume", "--db", Db()});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("campaign 1 of " + Db() +
+                       " was created by sortie 0.1.0 in a version-1 database, so it did not "
+                       "record its inputs by content"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("sortie stats " + Db() + " --campaign 1"), std::string::npos) << r.err;
+  EXPECT_EQ(contents(), before);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+  TrialDatabase::Options read_only;
+  read_only.mode = TrialDatabase::Mode::kReadOnly;
+  EXPECT_EQ(TrialDatabase(Db(), read_only).schema_version(), 1);
 }
 
 }  // namespace

@@ -54,8 +54,8 @@ n=$(committed "$dir/int.db")
 [ "$n" -ge 1 ] && [ "$n" -lt 4 ] || fail "$n trials committed after SIGINT, expected 1 to 3"
 grep -q "$n of 4 trials committed; finish with \`sortie run --resume 1 --db $dir/int.db\`" \
   "$dir/int.err" || fail "no resume hint: $(cat "$dir/int.err")"
-# The record does not hold --max-time yet (issue 17 item 1, not done): give it again.
-"$sortie" run --resume 1 --max-time 20 --db "$dir/int.db" > "$dir/resume.out" 2>&1 || [ $? -eq 1 ] ||
+# Nothing but the database: the resume takes --max-time 20 and the rest from the record.
+"$sortie" run --resume 1 --db "$dir/int.db" > "$dir/resume.out" 2>&1 || [ $? -eq 1 ] ||
   fail "resume: $(cat "$dir/resume.out")"
 [ "$(committed "$dir/int.db")" -eq 4 ] || fail "resumed campaign has $(committed "$dir/int.db") trials"
 [ "$(rows "$dir/full.db")" = "$(rows "$dir/int.db")" ] ||

@@ -341,7 +341,7 @@ std::optional<ResumedCampaign> ReadResumedCampaign(const std::string& db_path, s
            "run the same campaign, so it is not resumed. Its committed trials stay as they are "
            "(sortie stats "
         << db_path << " --campaign " << id
-        << "); run the missing ones as a new campaign (docs/campaigns.md)\n";
+        << "); run the missing ones as a new campaign (docs/database.md)\n";
     return std::nullopt;
   }
   return campaign;

@@ -1,20 +1,28 @@
 #!/usr/bin/env bash
-# CI's sanitizer stage, run by .ci/run after scripts/test.sh (which installs the packages, including
+# The sanitizer stages, run by .ci/run after scripts/test.sh (which installs the packages, including
 # clang and libclang-rt-14-dev, through scripts/setup.sh). Every sanitizer report is fatal.
-#   1. GCC, ASan + UBSan + float-cast-overflow (build-asan/): the dsl, controllers, world and hw
-#      test suites, and one `sortie run --controller mpc` trial of the real binary. Left out to
-#      keep CI under its time budget: benchmarks, the layering test (no run-time code), and
-#      app_tests (the largest suite to compile, campaigns of many trials, and the generated
-#      Boost.MSM test machines); the MPC trial runs app/ end to end instead.
-#   2. clang, UBSan with float-cast-overflow (build-clang/): the dsl, controllers and world suites.
-#   3. The libFuzzer harnesses of tests/fuzz (clang, ASan + UBSan), SORTIE_FUZZ_SECONDS each
-#      (default 60), all three at once.
-#   fast (CI's stage, .ci/run): GCC, ASan + UBSan + float-cast-overflow (build-asan-fast/): the
-#      base and dsl suites only (the checker, lexer, parser, interpreter and their robustness
-#      corpus), then mission_fuzz under libFuzzer for SORTIE_FUZZ_SECONDS (clang). The full stages
-#      above did not fit CI's 45 min on two cores (see .ci/run).
+#   fast (CI's stage, .ci/run, issue 17: "the ASan/UBSan suite and the libFuzzer target for a
+#      bounded time on every submission, including a --controller mpc trial"):
+#      1. GCC, ASan + UBSan + float-cast-overflow (build-asan/, shared with `asan`): the base,
+#         dsl, controllers and hw suites, run as programs (no ctest: the shell tests of the
+#         binary and the world suite are `asan`'s), and the real `sortie` binary flying one
+#         `sortie run --controller mpc` trial (mpc_trial, the same step as `asan`'s).
+#      2. clang libFuzzer + ASan + UBSan (build-fuzz/): mission_fuzz and mavlink_fuzz, at once,
+#         SORTIE_FUZZ_SECONDS each, with -rss_limit_mb (run_fuzzers, the same step as `fuzz`'s).
+#      (`fast-asan` and `fast-fuzz` are its two halves alone.)
+#   asan: GCC, ASan + UBSan + float-cast-overflow (build-asan/): the dsl, controllers, world and
+#      hw test suites through ctest, with the shell tests of the sortie binary (tests/app/cli/*.sh)
+#      under ASan, and the --controller mpc trial. Left out: benchmarks, the layering test (no
+#      run-time code), and app_tests (the largest suite to compile, campaigns of many trials, and
+#      the generated Boost.MSM test machines); the MPC trial and the shell tests run app/ end to
+#      end instead.
+#   clang: clang, UBSan with float-cast-overflow (build-clang/): the dsl, controllers and world
+#      suites.
+#   fuzz: every libFuzzer harness of tests/fuzz (clang, ASan + UBSan), SORTIE_FUZZ_SECONDS each
+#      (default 60), all at once.
 # Prints each stage's wall time. SORTIE_JOBS (default: nproc) sets build and test parallelism;
-# SORTIE_SANITIZE_STAGES (default "asan clang fuzz") picks stages.
+# SORTIE_SANITIZE_STAGES (default "asan clang fuzz") picks stages; SORTIE_FAST_SUITES (default
+# "base_tests dsl_tests controllers_tests hw_tests") the test programs of the fast stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -22,6 +30,8 @@ root=$(pwd)
 jobs=${SORTIE_JOBS:-$(nproc)}
 fuzz_seconds=${SORTIE_FUZZ_SECONDS:-60}
 stages=${SORTIE_SANITIZE_STAGES:-asan clang fuzz}
+# The suites of the fast stage: fewer compile faster (the suites themselves run in seconds).
+fast_suites_list=${SORTIE_FAST_SUITES:-base_tests dsl_tests controllers_tests hw_tests}
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 # Sanitizer failures get their own exit codes, so that they cannot pass for a failed trial (1).
@@ -48,37 +58,89 @@ configure() {  # configure DIR ARGS...
     "$@" > "$scratch/configure.log" || { cat "$scratch/configure.log"; return 1; }
 }
 
-if wants fast; then
-  begin "fast: gcc asan+ubsan build (base, dsl)"
-  configure build-asan-fast -DCMAKE_CXX_COMPILER=g++ \
-    -DSORTIE_SANITIZE=address,undefined,float-cast-overflow
-  cmake --build build-asan-fast -j "$jobs" --target base_tests dsl_tests
-  end "fast: gcc asan+ubsan build (base, dsl)"
-  begin "fast: gcc asan+ubsan tests (base, dsl)"
-  build-asan-fast/tests/base_tests --gtest_brief=1
-  build-asan-fast/tests/dsl_tests --gtest_brief=1
-  end "fast: gcc asan+ubsan tests (base, dsl)"
-  begin "fast: libFuzzer build (mission_fuzz)"
+asan_configure() {
+  configure build-asan -DCMAKE_CXX_COMPILER=g++ -DSORTIE_SANITIZE=address,undefined,float-cast-overflow
+}
+fuzz_configure() {
+  # tests/fuzz is a subdirectory of tests/: SORTIE_BUILD_TESTS stays ON, only the harnesses build.
   configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=ON
-  cmake --build build-fuzz -j "$jobs" --target mission_fuzz
-  end "fast: libFuzzer build (mission_fuzz)"
-  begin "fast: mission_fuzz ${fuzz_seconds} s"
-  mkdir -p "$scratch/mission_fuzz" build-fuzz/artifacts
-  if ! build-fuzz/tests/fuzz/mission_fuzz -dict="$root/tests/fuzz/mission.dict" \
-      -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
-      -print_final_stats=1 -artifact_prefix="$root/build-fuzz/artifacts/mission_fuzz-" \
-      "$scratch/mission_fuzz" "$root/tests/fuzz/corpus" > "$scratch/mission_fuzz.log" 2>&1; then
-    echo "sanitize: mission_fuzz found a failure (input in build-fuzz/artifacts/):" >&2
-    tail -60 "$scratch/mission_fuzz.log" >&2
+}
+
+# One `sortie run --controller mpc` trial of build-asan's real binary (issue 17: every MPC trial
+# once aborted under ASan/UBSan, from an uninitialised Eigen::LLT in DdpSolver).
+mpc_trial() {
+  local status=0
+  build-asan/sortie run missions/pick_place.mission --seed 7 --controller mpc \
+    --db "$scratch/mpc.db" > "$scratch/mpc.out" 2>&1 || status=$?
+  cat "$scratch/mpc.out"
+  if [ "$status" -ne 0 ] || grep -q "runtime error\|AddressSanitizer\|LeakSanitizer" "$scratch/mpc.out"; then
+    echo "sanitize: the --controller mpc trial failed (exit $status) under ASan/UBSan" >&2
     exit 1
   fi
-  echo "sanitize: mission_fuzz: $(grep -m1 'stat::number_of_executed_units' "$scratch/mission_fuzz.log" || true)"
-  end "fast: mission_fuzz ${fuzz_seconds} s"
+}
+
+# run_fuzzers SECONDS HARNESS...: build-fuzz's harnesses at once, SECONDS each, from their seed
+# corpora (read only; the first corpus directory, receiving new inputs, is a scratch one).
+declare -A fuzz_seeds=([mission_fuzz]="tests/fuzz/corpus" [world_fuzz]="missions/worlds"
+                       [octomap_fuzz]="tests/fuzz/octomap_corpus"
+                       [mavlink_fuzz]="tests/fuzz/mavlink_corpus" [dynamixel_packet_fuzz]="")
+run_fuzzers() {
+  local seconds=$1
+  shift
+  local harnesses=("$@") pids=() failed=0 harness i
+  mkdir -p build-fuzz/artifacts
+  for harness in "${harnesses[@]}"; do
+    mkdir -p "$scratch/$harness"
+    local extra=()
+    [ "$harness" = mission_fuzz ] && extra+=(-dict="$root/tests/fuzz/mission.dict")
+    [ -n "${fuzz_seeds[$harness]}" ] && extra+=("$root/${fuzz_seeds[$harness]}")
+    "$root/build-fuzz/tests/fuzz/$harness" -max_total_time="$seconds" -timeout=10 \
+      -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+      -artifact_prefix="$root/build-fuzz/artifacts/$harness-" "$scratch/$harness" "${extra[@]}" \
+      > "$scratch/$harness.log" 2>&1 &
+    pids+=("$!")
+  done
+  for i in "${!harnesses[@]}"; do
+    harness=${harnesses[$i]}
+    if wait "${pids[$i]}"; then
+      echo "sanitize: $harness: $(grep -m1 'stat::number_of_executed_units' "$scratch/$harness.log" || true)"
+    else
+      failed=1
+      echo "sanitize: $harness found a failure (input in build-fuzz/artifacts/):" >&2
+      tail -60 "$scratch/$harness.log" >&2
+    fi
+  done
+  [ "$failed" -eq 0 ] || exit 1
+}
+
+if wants fast || wants fast-asan; then
+  begin "fast: gcc asan+ubsan build (${fast_suites_list// /, }, sortie)"
+  asan_configure
+  read -r -a fast_suites <<< "$fast_suites_list"
+  cmake --build build-asan -j "$jobs" --target "${fast_suites[@]}" sortie
+  end "fast: gcc asan+ubsan build (${fast_suites_list// /, }, sortie)"
+  begin "fast: gcc asan+ubsan tests (${fast_suites_list// /, })"
+  for suite in "${fast_suites[@]}"; do
+    build-asan/tests/$suite --gtest_brief=1
+  done
+  end "fast: gcc asan+ubsan tests (${fast_suites_list// /, })"
+  begin "fast: gcc asan+ubsan: one --controller mpc trial"
+  mpc_trial
+  end "fast: gcc asan+ubsan: one --controller mpc trial"
+fi
+if wants fast || wants fast-fuzz; then
+  begin "fast: libFuzzer build (mission_fuzz, mavlink_fuzz)"
+  fuzz_configure
+  cmake --build build-fuzz -j "$jobs" --target mission_fuzz mavlink_fuzz
+  end "fast: libFuzzer build (mission_fuzz, mavlink_fuzz)"
+  begin "fast: mission_fuzz, mavlink_fuzz ${fuzz_seconds} s at once"
+  run_fuzzers "$fuzz_seconds" mission_fuzz mavlink_fuzz
+  end "fast: mission_fuzz, mavlink_fuzz ${fuzz_seconds} s at once"
 fi
 
 if wants asan; then
   begin "gcc asan+ubsan: build"
-  configure build-asan -DCMAKE_CXX_COMPILER=g++ -DSORTIE_SANITIZE=address,undefined,float-cast-overflow
+  asan_configure
   cmake --build build-asan -j "$jobs" --target dsl_tests controllers_tests world_tests hw_tests \
     sortie
   end "gcc asan+ubsan: build"
@@ -90,14 +152,7 @@ if wants asan; then
   end "gcc asan+ubsan: tests"
 
   begin "gcc asan+ubsan: one --controller mpc trial"
-  status=0
-  build-asan/sortie run missions/pick_place.mission --seed 7 --controller mpc \
-    --db "$scratch/mpc.db" > "$scratch/mpc.out" 2>&1 || status=$?
-  cat "$scratch/mpc.out"
-  if [ "$status" -ne 0 ] || grep -q "runtime error\|AddressSanitizer\|LeakSanitizer" "$scratch/mpc.out"; then
-    echo "sanitize: the --controller mpc trial failed (exit $status) under ASan/UBSan" >&2
-    exit 1
-  fi
+  mpc_trial
   end "gcc asan+ubsan: one --controller mpc trial"
 fi
 
@@ -115,41 +170,14 @@ if wants clang; then
 fi
 
 if wants fuzz; then
+  harnesses=(mission_fuzz world_fuzz octomap_fuzz mavlink_fuzz dynamixel_packet_fuzz)
   begin "libFuzzer: build"
-  configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=ON
-  cmake --build build-fuzz -j "$jobs" --target mission_fuzz world_fuzz octomap_fuzz
+  fuzz_configure
+  cmake --build build-fuzz -j "$jobs" --target "${harnesses[@]}"
   end "libFuzzer: build"
 
   begin "libFuzzer: ${fuzz_seconds} s per harness"
-  # tests/fuzz is a subdirectory of tests/: SORTIE_BUILD_TESTS stays ON, only the harnesses build.
-  # The first corpus directory receives new inputs: a scratch one; the seeds are read only.
-  declare -A seeds=([mission_fuzz]="tests/fuzz/corpus" [world_fuzz]="missions/worlds"
-                    [octomap_fuzz]="tests/fuzz/octomap_corpus")
-  harnesses=(mission_fuzz world_fuzz octomap_fuzz)
-  mkdir -p build-fuzz/artifacts
-  pids=()
-  for harness in "${harnesses[@]}"; do
-    mkdir -p "$scratch/$harness"
-    dict=()
-    [ "$harness" = mission_fuzz ] && dict=(-dict="$root/tests/fuzz/mission.dict")
-    "$root/build-fuzz/tests/fuzz/$harness" "${dict[@]}" -max_total_time="$fuzz_seconds" \
-      -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
-      -artifact_prefix="$root/build-fuzz/artifacts/$harness-" \
-      "$scratch/$harness" "$root/${seeds[$harness]}" > "$scratch/$harness.log" 2>&1 &
-    pids+=("$!")
-  done
-  failed=0
-  for i in "${!harnesses[@]}"; do
-    harness=${harnesses[$i]}
-    if wait "${pids[$i]}"; then
-      echo "sanitize: $harness: $(grep -m1 'stat::number_of_executed_units' "$scratch/$harness.log" || true)"
-    else
-      failed=1
-      echo "sanitize: $harness found a failure (input in build-fuzz/artifacts/):" >&2
-      tail -60 "$scratch/$harness.log" >&2
-    fi
-  done
-  [ "$failed" -eq 0 ] || exit 1
+  run_fuzzers "$fuzz_seconds" "${harnesses[@]}"
   end "libFuzzer: ${fuzz_seconds} s per harness"
 fi
 

@@ -11,7 +11,7 @@
 #         SORTIE_FUZZ_SECONDS each, with -rss_limit_mb (run_fuzzers, the same step as `fuzz`'s).
 #      (`fast-asan` and `fast-fuzz` are its two halves alone.)
 #   asan: GCC, ASan + UBSan + float-cast-overflow (build-asan/): the dsl, controllers, world and
-#      hw test suites through ctest, with the shell tests of the sortie binary (tests/app/cli/*.sh)
+#      hw test suites, the shell tests of the sortie binary (tests/app/cli/*.sh, $binary_tests)
 #      under ASan, and the --controller mpc trial. Left out: benchmarks, the layering test (no
 #      run-time code), and app_tests (the largest suite to compile, campaigns of many trials, and
 #      the generated Boost.MSM test machines); the MPC trial and the shell tests run app/ end to
@@ -65,6 +65,19 @@ fuzz_configure() {
   # tests/fuzz is a subdirectory of tests/: SORTIE_BUILD_TESTS stays ON, only the harnesses build.
   configure build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_FUZZ=ON -DSORTIE_BUILD_TESTS=ON
 }
+
+# run_suites DIR SUITE...: the GoogleTest programs DIR/tests/SUITE, run directly (a ctest of DIR
+# would also list the tests of programs this stage did not build).
+run_suites() {
+  local dir=$1 suite
+  shift
+  for suite in "$@"; do
+    "$dir/tests/$suite" --gtest_brief=1
+  done
+}
+# The shell tests of the sortie binary (tests/app/cli/*.sh): run it, under the sanitizers, end
+# to end (signals, resume, merge, exit codes, file safety, usage and man page, replay).
+binary_tests='^(RunSignals|RunResume|Merge|RunExitCodes|CliFiles|CliUsage|Replay)[.]'
 
 # One `sortie run --controller mpc` trial of build-asan's real binary (issue 17: every MPC trial
 # once aborted under ASan/UBSan, from an uninitialised Eigen::LLT in DdpSolver).
@@ -120,9 +133,7 @@ if wants fast || wants fast-asan; then
   cmake --build build-asan -j "$jobs" --target "${fast_suites[@]}" sortie
   end "fast: gcc asan+ubsan build (${fast_suites_list// /, }, sortie)"
   begin "fast: gcc asan+ubsan tests (${fast_suites_list// /, })"
-  for suite in "${fast_suites[@]}"; do
-    build-asan/tests/$suite --gtest_brief=1
-  done
+  run_suites build-asan "${fast_suites[@]}"
   end "fast: gcc asan+ubsan tests (${fast_suites_list// /, })"
   begin "fast: gcc asan+ubsan: one --controller mpc trial"
   mpc_trial
@@ -141,14 +152,13 @@ fi
 if wants asan; then
   begin "gcc asan+ubsan: build"
   asan_configure
-  cmake --build build-asan -j "$jobs" --target dsl_tests controllers_tests world_tests hw_tests \
-    sortie
+  asan_suites=(dsl_tests controllers_tests world_tests hw_tests)
+  cmake --build build-asan -j "$jobs" --target "${asan_suites[@]}" sortie sortie_man
   end "gcc asan+ubsan: build"
 
   begin "gcc asan+ubsan: tests"
-  # Only the test programs built above are registered (gtest_discover_tests runs after a build),
-  # plus the shell tests of the sortie binary (tests/app/cli/*.sh), which run it under ASan.
-  ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900
+  run_suites build-asan "${asan_suites[@]}"
+  ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -R "$binary_tests"
   end "gcc asan+ubsan: tests"
 
   begin "gcc asan+ubsan: one --controller mpc trial"
@@ -159,13 +169,12 @@ fi
 if wants clang; then
   begin "clang ubsan+float-cast-overflow: build"
   configure build-clang -DCMAKE_CXX_COMPILER=clang++ -DSORTIE_SANITIZE=undefined,float-cast-overflow
-  cmake --build build-clang -j "$jobs" --target dsl_tests controllers_tests world_tests
+  clang_suites=(dsl_tests controllers_tests world_tests)
+  cmake --build build-clang -j "$jobs" --target "${clang_suites[@]}"
   end "clang ubsan+float-cast-overflow: build"
 
   begin "clang ubsan+float-cast-overflow: tests"
-  # The shell tests of the sortie binary need `sortie`, which this stage does not build.
-  ctest --test-dir build-clang --output-on-failure -j "$jobs" --timeout 900 \
-    -E '^(RunSignals|RunExitCodes|RunResume|CliFiles|CliUsage)[.]'
+  run_suites build-clang "${clang_suites[@]}"
   end "clang ubsan+float-cast-overflow: tests"
 fi
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `sortie run --resume` on the real binary and database (issue 17, item 1): a campaign finishes
-# with what it was created with. Its mission and every file it read (imports, world, fault
+# with what it was created with. Its mission and every file it read (imports, world, OctoMap, fault
 # scenario), its engine, tracker, max time and sample rate come from its record; a resume
 # without changes equals the uninterrupted campaign, trial for trial and transition for
 # transition. An option that differs from the record, a recorded file changed or gone since, a
@@ -147,6 +147,17 @@ grep -qF "sortie run: $dir/plain.db: no campaign 7 (campaigns: 1)" "$dir/err" ||
   fail "the resumed campaign differs from the uninterrupted one"
 [ "$(sqlite3 "$dir/plain.db" "SELECT max(sim_time) <= 20 FROM trials")" = 1 ] ||
   fail "the resume did not keep --max-time 20"
+
+# A cluttered-world campaign whose OctoMap file is replaced before the resume.
+cp "$source_dir/missions/worlds/cluttered.toml" "$source_dir/missions/worlds/cluttered.bt" \
+  "$dir/m/worlds/"
+"$sortie" run "$mission" --world "$dir/m/worlds/cluttered.toml" --trials 2 --jobs 1 --max-time 20 \
+  --db "$dir/cluttered.db" > /dev/null 2>&1 || [ $? -eq 1 ] || fail "setup: the cluttered campaign"
+keep_first_trial "$dir/cluttered.db"
+before=$(short_hash "$dir/m/worlds/cluttered.bt")
+printf '\0' >> "$dir/m/worlds/cluttered.bt"
+expect_refusal "$dir/cluttered.db" \
+  "the OctoMap file $dir/m/worlds/cluttered.bt changed since the campaign was created (SHA-256 $before... then, $(short_hash "$dir/m/worlds/cluttered.bt")... now)"
 
 # A campaign with a fault file that is edited before the resume.
 "$sortie" run "$mission" --trials 2 --jobs 1 --max-time 20 --faults "$dir/faults.toml" \

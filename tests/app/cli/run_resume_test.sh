@@ -148,6 +148,20 @@ grep -qF "sortie run: $dir/plain.db: no campaign 7 (campaigns: 1)" "$dir/err" ||
 [ "$(sqlite3 "$dir/plain.db" "SELECT max(sim_time) <= 20 FROM trials")" = 1 ] ||
   fail "the resume did not keep --max-time 20"
 
+# An msm campaign with the MPC resumed without options keeps its engine and tracker: it equals
+# the uninterrupted one.
+msm=(run "$source_dir/missions/pick_place.mission" --engine msm --controller mpc --trials 2 --jobs 1
+     --max-time 15 --seed 5)
+"$sortie" "${msm[@]}" --db "$dir/msm_full.db" > /dev/null 2>&1 || [ $? -eq 1 ] || fail "setup: msm"
+"$sortie" "${msm[@]}" --db "$dir/msm.db" > /dev/null 2>&1 || [ $? -eq 1 ] || fail "setup: msm"
+keep_first_trial "$dir/msm.db"
+"$sortie" run --resume --db "$dir/msm.db" > "$dir/out" 2>&1 || [ $? -eq 1 ] ||
+  fail "msm resume: $(cat "$dir/out")"
+[ "$(rows "$dir/msm.db")" = "$(rows "$dir/msm_full.db")" ] ||
+  fail "the resumed msm/mpc campaign differs from the uninterrupted one"
+[ "$(sqlite3 "$dir/msm.db" "SELECT engine || ' ' || controller FROM campaigns")" = "msm mpc" ] ||
+  fail "the msm/mpc campaign's record changed"
+
 # A cluttered-world campaign whose OctoMap file is replaced before the resume.
 cp "$source_dir/missions/worlds/cluttered.toml" "$source_dir/missions/worlds/cluttered.bt" \
   "$dir/m/worlds/"

@@ -17,6 +17,9 @@ endforeach()
 file(GLOB _app_hardware_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/app/hardware/*_test.cc")
 sortie_test(app_hardware_tests SOURCES ${_app_hardware_tests} DEPS sortie_app_hardware sortie_app_robot
                                 sortie_console)
+if(TARGET sortie_hw_camera)  # [camera] is read only with OpenCV (issue 18's camera path)
+  target_compile_definitions(app_hardware_tests PRIVATE SORTIE_TEST_HAVE_CAMERA=1)
+endif()
 
 # Issue 19: the DYNAMIXEL driver against the simulated servo bus on a pty, and the ArUco camera.
 file(GLOB _dynamixel_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hw/dynamixel/*_test.cc")
@@ -40,6 +43,13 @@ add_test(NAME Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/merge_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(Merge.ThreeShardsOfFourEqualTwelveTrialsAndRefusals PROPERTIES TIMEOUT 600)
+# Issue 15, item 6: --engine msm for a mission not in missions/, compiled on demand with the real
+# compiler into a temporary XDG_CACHE_HOME (the suite's one real machine compile, ~30-90 s).
+add_test(NAME MsmOnDemand.CompilesOnceCachesMatchesInterpAndRefusesABrokenCompiler
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/msm_on_demand_test.sh"
+                 "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(MsmOnDemand.CompilesOnceCachesMatchesInterpAndRefusesABrokenCompiler
+                     PROPERTIES TIMEOUT 900 LABELS "compile;slow")
 add_test(NAME RunExitCodes.BadMissionMaxTimeAndSeedExitTwo
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli/run_exit_codes_test.sh"
                  "$<TARGET_FILE:sortie>" "${PROJECT_SOURCE_DIR}")

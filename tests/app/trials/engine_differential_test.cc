@@ -1,8 +1,10 @@
-// The two engines have one meaning: for every shipped mission, both engines are driven with the
-// same seeded random sequences of events, guard outcomes, internal-action firings and clock
-// advances, and must produce identical traces, record for record.
+// The two engines have one meaning: for every shipped mission (and the history test mission,
+// missions/tests/history.mission), both engines are driven with the same seeded random sequences
+// of events, guard outcomes, internal-action firings and clock advances, and must produce
+// identical traces, record for record.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <random>
 #include <sstream>
@@ -108,6 +110,10 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
   ASSERT_NE(FindCompiledMachine(model, &error), nullptr) << error;
   constexpr int kSequences = 10000;
   std::size_t records = 0;
+  // Rows that entered another leaf than their static target (the initial leaf): shallow history.
+  std::size_t resumed = 0;
+  const bool has_history = std::any_of(model.states.begin(), model.states.end(),
+                                       [](const dsl::State& s) { return s.history; });
   for (int sequence = 0; sequence < kSequences; ++sequence) {
     const std::uint64_t seed = 0x5eed0000ull + static_cast<std::uint64_t>(sequence);
     RandomHost interp_host(model, seed), msm_host(model, seed);
@@ -119,6 +125,14 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
     const auto a = RunSequence(*interp, interp_host, interp_clock, interp_sink, seed);
     const auto b = RunSequence(*msm, msm_host, msm_clock, msm_sink, seed);
     records += a.size();
+    for (const dsl::TraceRecord& r : a) {
+      if (r.transition < 0) continue;
+      const dsl::Transition& t = model.transitions[static_cast<std::size_t>(r.transition)];
+      int fixed = -1;
+      if (r.kind == dsl::TraceRecord::Kind::kFired && !t.internal) fixed = t.target;
+      if (r.kind == dsl::TraceRecord::Kind::kRetryExhausted) fixed = t.retry->fallback_state;
+      if (fixed >= 0 && r.to != model.states[static_cast<std::size_t>(fixed)].name) ++resumed;
+    }
     if (a != b) {
       std::size_t at = 0;
       while (at < a.size() && at < b.size() && a[at] == b[at]) ++at;
@@ -129,11 +143,18 @@ TEST_P(EngineDifferential, BothEnginesGiveIdenticalTracesOnTenThousandRandomSequ
     }
   }
   EXPECT_GT(records, static_cast<std::size_t>(kSequences) * 10);
+  if (has_history) {
+    EXPECT_GT(resumed, static_cast<std::size_t>(kSequences) / 20) << "history barely exercised";
+  } else {
+    EXPECT_EQ(resumed, 0u);
+  }
   RecordProperty("records", static_cast<int>(records));
+  RecordProperty("history_resumes", static_cast<int>(resumed));
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedMissions, EngineDifferential,
-                         ::testing::Values("uav_basic", "pick_place", "visual_servo"));
+                         ::testing::Values("uav_basic", "pick_place", "visual_servo",
+                                           "tests/history"));  // shallow history (issue 15)
 
 }  // namespace
 }  // namespace sortie::app

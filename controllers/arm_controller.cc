@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace sortie::controllers {
 
@@ -42,6 +43,27 @@ Eigen::Matrix2d ArmJacobian(const ArmGeometry& geometry, const Eigen::Vector2d& 
 Eigen::Vector3d ArmEffectorInBody(const ArmGeometry& geometry, const Eigen::Vector2d& q) {
   const Eigen::Vector2d p = ArmForwardKinematics(geometry, q);
   return {p.x(), 0.0, p.y()};
+}
+
+std::optional<Eigen::Vector2d> ArmInverseKinematics(const ArmGeometry& geometry,
+                                                    const Eigen::Vector2d& goal,
+                                                    const Eigen::Vector2d& branch) {
+  if (!goal.allFinite() || !branch.allFinite()) return std::nullopt;
+  const Eigen::Vector2d link2 = Link2(geometry);
+  const double l1 = geometry.link1_length;
+  const double l2 = link2.norm();
+  const Eigen::Vector2d d = goal - geometry.shoulder_position;
+  const double cos_gamma = (d.squaredNorm() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+  if (!(std::abs(cos_gamma) <= 1.0)) return std::nullopt;
+  const double link2_angle = std::atan2(link2.y(), link2.x());
+  // The branch: the sign of γ = ∠l − q_2 (wrapped) of the hint.
+  const double hint_gamma = std::remainder(link2_angle - branch.y(), 2.0 * std::numbers::pi);
+  const double gamma = std::copysign(std::acos(cos_gamma), hint_gamma == 0.0 ? 1.0 : hint_gamma);
+  const double q1 = std::remainder(
+      std::atan2(l2 * std::sin(gamma), l1 + l2 * std::cos(gamma)) - std::atan2(d.y(), d.x()),
+      2.0 * std::numbers::pi);
+  const double q2 = std::remainder(link2_angle - gamma, 2.0 * std::numbers::pi);
+  return Eigen::Vector2d(q1, q2);
 }
 
 ArmController::ArmController(ArmControllerConfig config) : config_(config) {}

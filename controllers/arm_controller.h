@@ -19,6 +19,8 @@
 // limit) and then clamped so q + q̇ dt stays inside the joint limits.
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Core>
 
 namespace sortie::controllers {
@@ -58,6 +60,16 @@ Eigen::Vector2d ArmForwardKinematics(const ArmGeometry& geometry, const Eigen::V
 Eigen::Matrix2d ArmJacobian(const ArmGeometry& geometry, const Eigen::Vector2d& q);
 // The end effector in B as a 3-vector (y = 0).
 Eigen::Vector3d ArmEffectorInBody(const ArmGeometry& geometry, const Eigen::Vector2d& q);
+// The joints that put the effector at `goal` ((x, z) in B), on the elbow branch of `branch`
+// (two solutions mirror each other about the shoulder-goal line; the controller's damped least
+// squares does not cross the stretched-arm singularity between them, so the arm converges to the
+// solution on the branch it is on). With γ the angle of the link-2 vector l = (L_2 + e_u, e_w)
+// from link 1 and d = goal − shoulder: |d|² = L_1² + |l|² + 2 L_1 |l| cos γ,
+// q_2 = ∠l − γ, q_1 = atan2(|l| sin γ, L_1 + |l| cos γ) − ∠d. nullopt outside the annulus.
+// Joint limits are not applied.
+std::optional<Eigen::Vector2d> ArmInverseKinematics(const ArmGeometry& geometry,
+                                                    const Eigen::Vector2d& goal,
+                                                    const Eigen::Vector2d& branch);
 
 class ArmController {
  public:

@@ -232,6 +232,7 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
   cost.TerminalDerivatives(states_[horizon_], &vx_, &vxx_);
   dv_linear_ = 0.0;
   dv_quadratic_ = 0.0;
+  step_norm_ = 0.0;
   for (int k = horizon_ - 1; k >= 0; --k) {
     const Eigen::MatrixXd& a = a_[k];
     const Eigen::MatrixXd& b = b_[k];
@@ -297,6 +298,7 @@ bool DdpSolver::BackwardPass(const DdpDynamics& dynamics, const DdpCost& cost, d
       k_fb = -k_fb;
     }
 
+    step_norm_ = std::max(step_norm_, k_ff.cwiseAbs().maxCoeff());
     // Expected change of the cost for a step alpha: alpha k'Q_u + alpha^2/2 k'Q_uu k.
     du_.noalias() = quu_ * k_ff;
     dv_linear_ += k_ff.dot(qu_);
@@ -395,9 +397,11 @@ DdpResult DdpSolver::Solve(const DdpDynamics& dynamics, const DdpCost& cost,
       break;
     }
 
+    // The convergence test of DdpConfig: (a) predicted decrease, (b) Newton step norm.
     const double tolerance = config_.relative_tolerance * (1.0 + std::abs(current_cost));
     const double predicted_full_step = -(dv_linear_ + dv_quadratic_);
-    if (predicted_full_step < tolerance) {
+    result.step_norm = step_norm_;
+    if (predicted_full_step < tolerance || step_norm_ <= config_.control_step_tolerance) {
       result.status = DdpStatus::kConverged;
       break;
     }

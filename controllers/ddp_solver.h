@@ -16,6 +16,7 @@
 // mismatches between solver, dynamics and cost are programming errors and abort with a message.
 #pragma once
 
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -88,8 +89,18 @@ struct DdpConfig {
   double line_search_shrink = 0.5;
   int max_line_search_steps = 12;
 
-  // Converged when the predicted decrease of a full step is below this, relative to 1 + |J|.
+  // Convergence test, checked after every backward pass (so at most max_iterations times per
+  // Solve) and after every accepted step. The solve has converged when either holds:
+  //  (a) cost decrease: the decrease the quadratic model (2.15) predicts for a full step,
+  //      -(dV_1 + dV_2), or the decrease an accepted step achieved, is below
+  //      relative_tolerance * (1 + |J|);
+  //  (b) gradient norm: the Newton step of every stage, k_k = -Q_uu^-1 Q_u on the free controls
+  //      (Q_u is the gradient of J in u_k at the solution of the stage's QP), is below
+  //      control_step_tolerance in every entry, in the controls' own units.
+  // A solve that spends max_iterations without meeting either ends kBudgetSpent (its improved
+  // plan is still used).
   double relative_tolerance = 1e-9;
+  double control_step_tolerance = 1e-6;
 
   // Box on every control; empty vectors mean unbounded. Entries may be +-infinity.
   Eigen::VectorXd control_lower;
@@ -100,7 +111,7 @@ struct DdpConfig {
 };
 
 enum class DdpStatus {
-  kConverged,     // the predicted decrease fell below the tolerance
+  kConverged,     // the convergence test of DdpConfig held (cost decrease or step norm)
   kBudgetSpent,   // max_iterations used without meeting the tolerance; the result improved
   kDiverged,      // the rollout blew up or no descent step was found at the largest mu
   kInvalidInput,  // non-finite initial state or warm start
@@ -115,6 +126,8 @@ struct DdpResult {
   // cost_history[0] is the cost of the warm start, then one entry per accepted iteration.
   std::vector<double> cost_history;
   double regularization = 0.0;
+  // max_k |k_k|_inf of the last backward pass (test (b)); +infinity before the first.
+  double step_norm = std::numeric_limits<double>::infinity();
 };
 
 class DdpSolver {
@@ -187,6 +200,7 @@ class DdpSolver {
   // Predicted cost change of a step alpha: alpha * dv_linear_ + alpha^2 * dv_quadratic_.
   double dv_linear_ = 0.0;
   double dv_quadratic_ = 0.0;
+  double step_norm_ = 0.0;  // max_k |k_k|_inf of the last backward pass
   double mu_ = 0.0;
   double mu_factor_ = 1.0;
 

@@ -71,6 +71,9 @@ class MpcAerialManipulatorModel : public DdpDynamics {
                     double thrust_gain, Eigen::VectorXd* state, Eigen::VectorXd* control) const;
 
   const MpcAerialManipulatorParameters& parameters() const { return parameters_; }
+  void set_parameters(const MpcAerialManipulatorParameters& parameters) {
+    parameters_ = parameters;
+  }
   double time_step() const { return time_step_; }
 
  private:

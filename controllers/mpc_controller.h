@@ -1,6 +1,7 @@
 // Receding-horizon tracking by DDP / Stagewise Newton (Algorithm 1, §4.1.3.3, §6.3.2): at every
 // control tick the tracking cost (3.12)-(3.13) is sampled from the reference over the horizon, the
-// previous solution is shifted forward as the warm start, a fixed budget of DDP iterations runs,
+// previous solution is shifted forward as the warm start, DDP / Stagewise Newton iterates until
+// the solver's convergence test holds or the budget solver.max_iterations is spent (DdpConfig),
 // and the first control of the plan is returned.
 //
 // Model-agnostic: states, controls and the reference are the model's vectors. The quadrotor's

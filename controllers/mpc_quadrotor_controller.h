@@ -3,11 +3,12 @@
 // select either for a trajectory-tracking behaviour.
 //
 // Each Compute() solves the tracking problem (3.10)-(3.13) over N stages of h on the discrete
-// closed-loop model (4.1)/§4.1.3.1 (MpcQuadrotorModel) with a fixed DDP/Stagewise-Newton budget
-// (MpcController), and sends the first stage: the commanded roll and pitch ξ_c,1 after one step of
-// the optimal Euler-rate command, the commanded yaw rate, and the thrust u_t. The commanded angles
-// are part of the model state, so the controller remembers what it sent (the autopilot's set
-// point); Reset() re-seeds them from the measured attitude.
+// closed-loop model (4.1)/§4.1.3.1 (MpcQuadrotorModel) by Stagewise Newton (or first-order DDP)
+// iterated to convergence within a bounded iteration budget (MpcController), and sends the first
+// stage: the commanded roll and pitch ξ_c,1 after one step of the optimal Euler-rate command, the
+// commanded yaw rate, and the thrust u_t. The commanded angles are part of the model state, so the
+// controller remembers what it sent (the autopilot's set point); Reset() re-seeds them from the
+// measured attitude.
 //
 // Bad input (non-finite state, reference or time) or a diverging solve: status kCritical with the
 // reason, and a finite safe command — the last feasible plan for up to hold_time, then level hover
@@ -32,13 +33,18 @@ struct MpcQuadrotorControllerConfig {
     parameters.command_rate_feedforward = Eigen::Vector3d(0.0, 0.0, 1.0);
     return parameters;
   }();
-  int horizon = 100;        // N; the thesis's framework runs N = 100 at h = 0.02 s (§4.1.4.4)
-  double time_step = 0.02;  // h, s; also the expected control period
-  // One DDP iteration per tick on the shifted warm start (a real-time-iteration scheme): in the
-  // simulated pick-and-place a second iteration left the per-axis errors unchanged at 1 mm (seeds
-  // 1-3) and cost ~30 % more CPU.
-  int iterations_per_tick = 1;
-  bool stagewise_newton = false;  // add the dynamics' second-order terms (§3.3.4)
+  // N stages of h: the MPC of §6.3.2 runs at 100 Hz, so h = 0.01 s is both the model's step and
+  // the control period (one solve per tick); N = 100 is a 1 s horizon (the framework of §4.1.4.4
+  // used N = 100 at 50 Hz).
+  int horizon = 100;
+  double time_step = 0.01;  // h, s; also the expected control period
+  // Iteration budget per tick: iterations continue on the shifted warm start until the solver's
+  // convergence test (DdpConfig, cost decrease or Newton-step norm) holds or the budget is spent.
+  // On the shipped problems a solve converges after one Newton step (two backward passes).
+  int iterations_per_tick = 10;
+  // Stagewise Newton (§3.3.4, the thesis's solver): the backward pass adds the dynamics'
+  // second-order terms; false gives first-order (Gauss-Newton) DDP.
+  bool stagewise_newton = true;
 
   // Diagonal weights of (3.12); the terminal weights (3.13) are terminal_factor times these.
   double position_weight = 20.0;

@@ -224,11 +224,13 @@ void RegisterFlightBehaviours(BehaviourRegistry& r) {
                     &AbortControllers));
   r.Register(Action("hold_position", kQuadrotor,
                     "hover at the current position with the position loop", {}, &HoldPosition));
-  r.Register(Action("use_controller", kQuadrotor,
-                    "track the following references with the acceleration controller (6.1)-(6.6) "
-                    "or the DDP MPC (section 6.3.2)",
-                    {Choice("name", {"acceleration", "mpc"}, "the trajectory tracker")},
-                    &UseController));
+  r.Register(
+      Action("use_controller", kQuadrotor,
+             "track the following references with the acceleration controller (6.1)-(6.6), "
+             "the Stagewise-Newton MPC (section 6.3.2) on the quadrotor model (4.1), or the "
+             "MPC on the aerial-manipulator model (5.2)-(5.8)",
+             {Choice("name", {"acceleration", "mpc", "mpc_manipulator"}, "the trajectory tracker")},
+             &UseController));
 
   r.Register(Guard("battery_above", kQuadrotor, "battery charge is above a level",
                    {Fraction("level", "the charge that must be exceeded")}, &BatteryAbove));

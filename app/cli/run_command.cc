@@ -119,7 +119,9 @@ int RunCommand(const CommandContext& context) {
       "complete an interrupted campaign (ID, default: the latest) without repeating trials")(
       "max-time", po::value<double>()->default_value(900.0), "simulated seconds per trial")(
       "controller", po::value<std::string>(),
-      "trajectory tracker: acceleration (6.1)-(6.6) or mpc (DDP, §6.3.2); default acceleration, "
+      "trajectory tracker: acceleration (6.1)-(6.6), mpc (Stagewise Newton, §6.3.2) or "
+      "mpc_manipulator (the MPC on the aerial-manipulator model (5.2)-(5.8)); default "
+      "acceleration, "
       "or the resumed campaign's")("trace", "print the trial's trace (single trial)")(
       "hardware", po::value<std::string>(),
       "fly one trial on the hardware of this configuration, on the wall clock (docs/hardware.md)")(

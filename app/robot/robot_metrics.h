@@ -23,7 +23,7 @@ struct TrackingMetrics {
 };
 
 // Control periods each trajectory tracker flew in a trial (a mission may switch trackers with
-// use_controller), and how the MPC's fixed-budget solves ended.
+// use_controller), and how the MPC's solves ended (converged within the iteration budget or not).
 struct TrackerUsage {
   std::int64_t acceleration_periods = 0;
   std::int64_t mpc_periods = 0;

@@ -21,6 +21,14 @@ controllers::ArmGeometry ArmGeometryOf(const world::RobotDescription& robot) {
   return geometry;
 }
 
+// §6.5.3.1's Cartesian controller on that arm, its joint rates within the servos' limit.
+controllers::ArmControllerConfig ArmControllerConfigOf(const world::RobotDescription& robot) {
+  controllers::ArmControllerConfig config;
+  config.geometry = ArmGeometryOf(robot);
+  config.max_joint_speed = robot.joint_speed_limit;
+  return config;
+}
+
 controllers::ReferencePoint AtRest(const controllers::QuadrotorState& state) {
   controllers::ReferencePoint point;
   point.position = state.position;
@@ -36,13 +44,16 @@ std::string_view TrackingControllerName(TrackingController controller) {
       return "acceleration";
     case TrackingController::kMpc:
       return "mpc";
+    case TrackingController::kMpcManipulator:
+      return "mpc_manipulator";
   }
   return "acceleration";
 }
 
 std::optional<TrackingController> ParseTrackingController(std::string_view name) {
   for (const TrackingController controller :
-       {TrackingController::kAcceleration, TrackingController::kMpc}) {
+       {TrackingController::kAcceleration, TrackingController::kMpc,
+        TrackingController::kMpcManipulator}) {
     if (name == TrackingControllerName(controller)) return controller;
   }
   return std::nullopt;
@@ -59,6 +70,7 @@ RobotSystem::RobotSystem(hw::Autopilot& autopilot, hw::Arm& arm, hw::Gripper& gr
       config_(config),
       arm_geometry_(ArmGeometryOf(robot)),
       body_front_(robot.body_half_extents.x()),
+      arm_controller_(ArmControllerConfigOf(robot)),
       tracking_controller_(config.tracking_controller),
       flying_controller_(config.tracking_controller),
       acceleration_controller_(config.acceleration),
@@ -74,6 +86,11 @@ void RobotSystem::set_tracking_controller(TrackingController controller) {
   tracking_controller_ = controller;
   if (controller == TrackingController::kMpc && !mpc_controller_) {
     mpc_controller_ = std::make_unique<controllers::MpcQuadrotorController>(config_.mpc);
+  }
+  if (controller == TrackingController::kMpcManipulator && !manipulator_mpc_) {
+    controllers::MpcAerialManipulatorControllerConfig manipulator = config_.mpc_manipulator;
+    manipulator.quadrotor = config_.mpc;
+    manipulator_mpc_ = std::make_unique<controllers::MpcAerialManipulatorController>(manipulator);
   }
 }
 
@@ -129,6 +146,7 @@ bool RobotSystem::StartController(std::unique_ptr<controllers::ReferenceTrajecto
   acceleration_controller_.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
   flying_controller_ = tracking_controller_;      // a tracker switch takes effect here
   if (mpc_controller_) mpc_controller_->Reset();  // a new reference: no stale warm start
+  if (manipulator_mpc_) manipulator_mpc_->Reset();
   mpc_status_.reset();
   next_mpc_solve_ = now;
   return true;
@@ -180,7 +198,7 @@ void RobotSystem::AbortUav() {
 }
 
 std::optional<controllers::DdpStatus> RobotSystem::mpc_solver_status() const {
-  if (uav_mode_ == UavMode::kAutopilot || flying_controller_ != TrackingController::kMpc) {
+  if (uav_mode_ == UavMode::kAutopilot || flying_controller_ == TrackingController::kAcceleration) {
     return std::nullopt;
   }
   return mpc_status_;
@@ -228,13 +246,27 @@ RobotSystem::TrackerOutput RobotSystem::RunMpcController(double now, double t) {
   const double period = config_.mpc.time_step;
   if (now + 1e-9 < next_mpc_solve_) return mpc_output_;
   next_mpc_solve_ = std::max(next_mpc_solve_ + period, now + 0.5 * period);
-  mpc_controller_->set_thrust_gain(thrust_gain_estimator_.thrust_gain());
-  mpc_controller_->set_attitude_bias(bias_estimator_.bias());
   // The integral term enters the MPC as the external acceleration a_e of (4.1) it must cancel:
   // commanding a_r + I (acceleration controller) is planning against a_e = -I.
-  mpc_controller_->set_external_acceleration(-integral_acceleration_);
-  const controllers::MpcQuadrotorControllerOutput output =
-      mpc_controller_->Compute(vehicle_, *active_.trajectory, t);
+  auto configure = [&](auto& mpc) {
+    mpc.set_thrust_gain(thrust_gain_estimator_.thrust_gain());
+    mpc.set_attitude_bias(bias_estimator_.bias());
+    mpc.set_external_acceleration(-integral_acceleration_);
+  };
+  controllers::MpcQuadrotorControllerOutput output;
+  if (flying_controller_ == TrackingController::kMpcManipulator) {
+    // The arm as measured, heading for the arm group's target joints (the plan's joint rates
+    // are not sent: the arm group drives the arm).
+    configure(*manipulator_mpc_);
+    const hw::ArmJointState joints = arm_.State();
+    output =
+        manipulator_mpc_
+            ->Compute(vehicle_, joints.angles, joints.rates, arm_target_, *active_.trajectory, t)
+            .vehicle;
+  } else {
+    configure(*mpc_controller_);
+    output = mpc_controller_->Compute(vehicle_, *active_.trajectory, t);
+  }
   mpc_status_ = output.solver.status;
   ++tracker_usage_.mpc_solves;
   if (output.solver.status == controllers::DdpStatus::kConverged) {
@@ -250,7 +282,7 @@ void RobotSystem::RunUavController(double now, double dt) {
   reference_point_ = active_.trajectory->Evaluate(t);
   const bool finished = active_.trajectory->Finished(t);
   UpdateIntegralAction(dt);
-  const bool mpc = flying_controller_ == TrackingController::kMpc;
+  const bool mpc = flying_controller_ != TrackingController::kAcceleration;
   ++(mpc ? tracker_usage_.mpc_periods : tracker_usage_.acceleration_periods);
   const TrackerOutput output = mpc ? RunMpcController(now, t) : RunAccelerationController();
   last_saturated_ = output.saturated;
@@ -282,6 +314,7 @@ void RobotSystem::Update(double now) {
   last_update_ = now;
   updated_once_ = true;
   UpdateEstimate(now);
+  RunArmController(dt);
   if (uav_mode_ == UavMode::kAutopilot || !active_.trajectory) {
     reference_point_ = AtRest(vehicle_);
     return;
@@ -325,13 +358,15 @@ std::optional<TrackingMetrics> RobotSystem::tracking_metrics() const {
 }
 
 hw::CommandResult RobotSystem::FoldArm(hw::ArmFoldPose pose) {
+  arm_goal_.reset();
+  arm_command_.reset();
   arm_target_ = arm_.FoldPoseAngles(pose);
   return arm_.Fold(pose);
 }
 
 hw::JointVector RobotSystem::ExtendArm(double reach) {
-  // Forearm level: q1 + q2 = 0, so p_x = s_x + L1 cos q1 + L2' and the effector is `reach` ahead
-  // of the body front (half the body length ahead of the centre).
+  // The goal: forearm level (q1 + q2 = 0), so p_x = s_x + L1 cos q1 + L2' and the effector is
+  // `reach` ahead of the body front (half the body length ahead of the centre).
   const double front = body_front_;
   const double link2 = arm_geometry_.link2_length + arm_geometry_.effector_offset.x();
   const double cos_q1 = std::clamp(
@@ -339,12 +374,29 @@ hw::JointVector RobotSystem::ExtendArm(double reach) {
       -1.0, 1.0);
   const double q1 = std::clamp(std::acos(cos_q1), arm_geometry_.min_joint_angles.x(),
                                arm_geometry_.max_joint_angles.x());
-  arm_target_ = hw::JointVector(q1, -q1);
-  arm_.CommandJointPositions(arm_target_);
+  SetArmGoal(controllers::ArmForwardKinematics(arm_geometry_, hw::JointVector(q1, -q1)));
   return arm_target_;
 }
 
+bool RobotSystem::SetArmGoal(const Eigen::Vector2d& goal_in_body) {
+  const auto joints =
+      controllers::ArmInverseKinematics(arm_geometry_, goal_in_body, arm_.State().angles);
+  if (!joints) return false;
+  arm_goal_ = goal_in_body;
+  arm_target_ = *joints;
+  return true;
+}
+
+void RobotSystem::RunArmController(double dt) {
+  // §6.5.3.1: the Cartesian position controller commands joint velocities, every period.
+  if (!arm_goal_) return;
+  const hw::ArmJointState joints = arm_.State();
+  arm_command_ = arm_controller_.Compute(joints.angles, *arm_goal_, dt);
+  if (joints.powered) arm_.CommandJointVelocities(arm_command_->joint_velocities);
+}
+
 Eigen::Vector3d RobotSystem::TargetEffectorInBody() const {
+  if (arm_goal_) return {arm_goal_->x(), 0.0, arm_goal_->y()};
   return controllers::ArmEffectorInBody(arm_geometry_, arm_target_);
 }
 

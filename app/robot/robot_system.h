@@ -24,6 +24,7 @@
 #include "controllers/arm_controller.h"
 #include "controllers/controller_status_monitor.h"
 #include "controllers/euler_bias_estimator.h"
+#include "controllers/mpc_aerial_manipulator_controller.h"
 #include "controllers/mpc_quadrotor_controller.h"
 #include "controllers/polynomial_reference.h"
 #include "controllers/reference_trajectory.h"
@@ -41,20 +42,24 @@ namespace sortie::app {
 // The UAV group's trajectory tracker (§6.3.1 or §6.3.2): both follow the same references and
 // send roll, pitch, yaw rate and thrust to the autopilot.
 enum class TrackingController {
-  kAcceleration,  // (6.1)-(6.6) plus the integral term below, every control period
-  kMpc,           // DDP / Stagewise-Newton MPC on the model (4.1), every MPC time step
+  kAcceleration,    // (6.1)-(6.6) plus the integral term below, every control period
+  kMpc,             // DDP / Stagewise-Newton MPC on the model (4.1), every MPC time step
+  kMpcManipulator,  // the same MPC on the aerial-manipulator model (5.2)-(5.8) with the arm
 };
 
-std::string_view TrackingControllerName(TrackingController controller);  // "acceleration", "mpc"
+// "acceleration", "mpc", "mpc_manipulator"
+std::string_view TrackingControllerName(TrackingController controller);
 std::optional<TrackingController> ParseTrackingController(std::string_view name);
 
 struct RobotSystemConfig {
   double control_rate_hz = 100.0;  // the UAV connector's rate (50-100 Hz in the thesis)
   TrackingController tracking_controller = TrackingController::kAcceleration;
   controllers::AccelerationControllerConfig acceleration;
-  // The MPC solves once per mpc.time_step (50 Hz, N = 100 as in §4.1.4.4); between solves the
-  // connector re-sends the last command at control_rate_hz.
+  // The MPC solves once per mpc.time_step (0.01 s: every period at 100 Hz, §6.3.2); were the
+  // step longer than the period, the connector would re-send the last command between solves.
   controllers::MpcQuadrotorControllerConfig mpc;
+  // The aerial-manipulator MPC (mpc_manipulator); its `quadrotor` part is replaced by `mpc`.
+  controllers::MpcAerialManipulatorControllerConfig mpc_manipulator;
   controllers::ControllerStatusMonitorConfig status;
   controllers::ThrustGainEstimatorConfig thrust_gain;
   controllers::EulerBiasEstimatorConfig euler_bias;
@@ -129,8 +134,8 @@ class RobotSystem {
   // Track, ServoToMarker), never in the middle of one.
   void set_tracking_controller(TrackingController controller);
   TrackingController tracking_controller() const { return tracking_controller_; }
-  // Control periods per tracker and the MPC's solves so far (the MPC's budget is fixed: a solve
-  // that spends it without converging still sends its improved plan).
+  // Control periods per tracker and the MPC's solves so far, with how many met the solver's
+  // convergence test within the iteration budget (one that spends it still sends its plan).
   const TrackerUsage& tracker_usage() const { return tracker_usage_; }
   // How the MPC's last solve for the active reference ended; nullopt unless the MPC is flying one.
   std::optional<controllers::DdpStatus> mpc_solver_status() const;
@@ -151,15 +156,25 @@ class RobotSystem {
   void set_controller_fault(std::function<bool()> fault) { controller_fault_ = std::move(fault); }
 
   // --- Arm group ------------------------------------------------------------------------------
+  // A named fold pose: joint positions to the servos (stops the Cartesian controller).
   hw::CommandResult FoldArm(hw::ArmFoldPose pose);
-  // Forearm level (the gripper face looks straight ahead), upper arm lowered so the effector is
-  // `reach` ahead of the body's front face. Returns the commanded joints.
+  // Sets the Cartesian controller's end-effector goal (§6.5.3.1): the point `reach` ahead of the
+  // body's front face at the height where the forearm is level (the gripper face looks straight
+  // ahead). From then on every Update() steers the effector there by joint velocities
+  // (ArmController: q̇ = Jᵀ(JJᵀ + λ²I)⁻¹ K_p (p_goal − p(q))). Returns the joints of the goal on
+  // the arm's elbow branch (what it converges to).
   hw::JointVector ExtendArm(double reach);
-  // Effector position in the body frame for the commanded (target) joints.
+  // Any effector goal (x, z) in the body frame for the Cartesian controller; false (the goal is
+  // not taken) when non-finite or outside the arm's reach.
+  bool SetArmGoal(const Eigen::Vector2d& goal_in_body);
+  // The effector position in the body frame the arm group drives to: the Cartesian goal, or the
+  // effector of the commanded joints of a fold pose.
   Eigen::Vector3d TargetEffectorInBody() const;
   const controllers::ArmGeometry& arm_geometry() const { return arm_geometry_; }
-  // The joints last commanded (rad): what the arm group drives the arm to.
+  // The joints the arm group drives the arm to (rad): a fold pose's, or the Cartesian goal's.
   const hw::JointVector& arm_target() const { return arm_target_; }
+  // The Cartesian controller's last command; nullopt while no Cartesian goal is active.
+  const std::optional<controllers::ArmCommand>& arm_command() const { return arm_command_; }
 
   // --- Metrics --------------------------------------------------------------------------------
   // Mean absolute tracking errors per axis while a trajectory controller was active (Fig 6.10).
@@ -179,6 +194,7 @@ class RobotSystem {
   bool StartController(std::unique_ptr<controllers::ReferenceTrajectory> reference, UavMode mode,
                        double now);
   void UpdateEstimate(double now);
+  void RunArmController(double dt);
   void UpdateVisualServo(double now);
   void RunUavController(double now, double dt);
   // One period of the selected tracker on reference_point_ (sampled at reference time t).
@@ -202,11 +218,15 @@ class RobotSystem {
   controllers::ArmGeometry arm_geometry_;
   double body_front_;  // m, body centre to its front face
   hw::JointVector arm_target_ = hw::JointVector::Zero();
+  controllers::ArmController arm_controller_;
+  std::optional<Eigen::Vector2d> arm_goal_;  // (x, z) in B while the Cartesian controller drives
+  std::optional<controllers::ArmCommand> arm_command_;
 
   TrackingController tracking_controller_;  // selected: flies the next reference
   TrackingController flying_controller_;    // flies the active reference
   controllers::AccelerationController acceleration_controller_;
   std::unique_ptr<controllers::MpcQuadrotorController> mpc_controller_;  // made on first use
+  std::unique_ptr<controllers::MpcAerialManipulatorController> manipulator_mpc_;  // likewise
   TrackerOutput mpc_output_;  // the last solve's, re-sent until the next solve
   std::optional<controllers::DdpStatus> mpc_status_;  // of the last solve on the active reference
   double next_mpc_solve_ = 0.0;                       // s, time of the next MPC solve

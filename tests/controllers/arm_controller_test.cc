@@ -117,5 +117,41 @@ TEST(ArmController, NonFiniteInputCommandsZeroVelocities) {
                    .input_valid);
 }
 
+TEST(ArmKinematics, InverseKinematicsInvertsTheForwardMapOnTheHintedBranch) {
+  ArmGeometry g;
+  g.effector_offset = {0.04, -0.02};
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(0.5, -0.5), Eigen::Vector2d(-0.6, -0.97),
+                                   Eigen::Vector2d(1.2, 1.1), Eigen::Vector2d(0.3, 2.0)}) {
+    const Eigen::Vector2d goal = ArmForwardKinematics(g, q);
+    const auto same = ArmInverseKinematics(g, goal, q);
+    ASSERT_TRUE(same.has_value());
+    EXPECT_TRUE(MatricesNear(*same, q, 1e-9)) << same->transpose() << " vs " << q.transpose();
+    // The other branch reaches the same point with another elbow angle.
+    const Eigen::Vector2d mirrored_hint(q.x(), 2.0 * std::atan2(-0.02, 0.24) - q.y());
+    const auto other = ArmInverseKinematics(g, goal, mirrored_hint);
+    ASSERT_TRUE(other.has_value());
+    EXPECT_TRUE(MatricesNear(ArmForwardKinematics(g, *other), goal, 1e-9));
+    EXPECT_GT((*other - q).norm(), 0.1);
+  }
+  EXPECT_FALSE(ArmInverseKinematics(g, g.shoulder_position + Eigen::Vector2d(1.0, 0.0),
+                                    Eigen::Vector2d(0.5, -0.5))
+                   .has_value());  // beyond L1 + |l|
+}
+
+// The Cartesian controller converges to the inverse kinematics' solution on the branch it
+// starts on: it does not cross the stretched-arm singularity.
+TEST(ArmController, ConvergesToTheSolutionOnItsOwnElbowBranch) {
+  const ArmController controller;
+  const ArmGeometry& g = controller.config().geometry;
+  const Eigen::Vector2d goal = ArmForwardKinematics(g, {0.5, -0.5});
+  const Eigen::Vector2d start(-0.6, -0.97);
+  const ArmRun run = Drive(controller, start, goal, 8.0);
+  EXPECT_TRUE(run.converged);
+  const auto solution = ArmInverseKinematics(g, goal, start);
+  ASSERT_TRUE(solution.has_value());
+  EXPECT_TRUE(MatricesNear(run.q, *solution, 0.02));
+  EXPECT_TRUE(MatricesNear(*solution, Eigen::Vector2d(0.5, -0.5), 1e-9));
+}
+
 }  // namespace
 }  // namespace sortie::controllers

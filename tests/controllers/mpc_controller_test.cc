@@ -18,7 +18,8 @@ namespace sortie::controllers {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPeriod = 0.02;
+// The quadrotor MPC's own period (100 Hz, §6.3.2).
+const double kPeriod = MpcQuadrotorControllerConfig{}.time_step;
 
 QuadrotorState HoverAt(const Eigen::Vector3d& position, double yaw) {
   QuadrotorState state;
@@ -36,7 +37,7 @@ struct TrackingErrors {
   bool any_critical = false;
 };
 
-// Flies `reference` on the RK4 closed-loop model (4.1) with the MPC at 50 Hz, then holds the end
+// Flies `reference` on the RK4 closed-loop model (4.1) with the MPC at 100 Hz, then holds the end
 // for `settle` seconds.
 TrackingErrors FlyOnClosedLoopModel(MpcQuadrotorController& controller,
                                     const ReferenceTrajectory& reference, double settle) {
@@ -210,7 +211,8 @@ TEST(MpcControllerTest, AerialManipulatorTracksAMoveAndAnArmTargetOnItsOwnModel)
   constexpr int kHorizon = 75;
   MpcAerialManipulatorParameters parameters;
   parameters.quadrotor.command_rate_feedforward = Eigen::Vector3d(1.0, 1.0, 1.0);
-  const MpcAerialManipulatorModel model(parameters, kPeriod);
+  constexpr double kStep = 0.02;  // this model's 50 Hz step (§5.2.2.6)
+  const MpcAerialManipulatorModel model(parameters, kStep);
   using M = MpcAerialManipulatorModel;
   MpcControllerConfig config;
   config.horizon = kHorizon;
@@ -248,15 +250,15 @@ TEST(MpcControllerTest, AerialManipulatorTracksAMoveAndAnArmTargetOnItsOwnModel)
   x(M::kPosition + 2) = 1.0;
   x(M::kThrustGain) = 0.2;
   double max_error = 0.0;
-  const int ticks = static_cast<int>(std::lround((reference.Duration() + 2.0) / kPeriod));
+  const int ticks = static_cast<int>(std::lround((reference.Duration() + 2.0) / kStep));
   for (int i = 0; i < ticks; ++i) {
-    const double t = i * kPeriod;
+    const double t = i * kStep;
     const MpcSolution solution = mpc.Compute(t, x, stage_reference);
     ASSERT_FALSE(solution.critical) << "tick " << i;
     model.Step(x, solution.control, &next);
     x = next;
     max_error = std::max(
-        max_error, (x.segment<3>(M::kPosition) - reference.Evaluate(t + kPeriod).position).norm());
+        max_error, (x.segment<3>(M::kPosition) - reference.Evaluate(t + kStep).position).norm());
   }
   RecordProperty("max_position_error_mm", static_cast<int>(1e3 * max_error));
   EXPECT_LT(max_error, 0.02);

@@ -2,6 +2,7 @@
 // either tracker, aborting to the autopilot, the arm poses, and the metrics it keeps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tests/app/behaviours/behaviour_harness.h"
@@ -84,6 +85,44 @@ TEST(RobotSystem, ExtendingTheArmPutsTheEffectorAheadOfTheBody) {
   const double far = harness.robot().TargetEffectorInBody().x();
   EXPECT_NEAR(far - near, 0.2, 1e-6);
   EXPECT_NE(folded, extended);
+}
+
+// §6.5.3.1 on the simulated arm (Bullet joints, servo models): the Cartesian controller steers
+// the measured effector to the goal by joint velocities, on the arm's elbow branch.
+TEST(RobotSystem, TheCartesianControllerDrivesTheSimulatedEffectorToItsGoal) {
+  BehaviourHarness harness;
+  RobotSystem& robot = harness.robot();
+  robot.arm().SetPower(true);
+  ASSERT_EQ(robot.FoldArm(hw::ArmFoldPose::kFolded), hw::CommandResult::kAccepted);
+  harness.RunFor(4.0);
+  EXPECT_FALSE(robot.arm_command().has_value());  // a fold pose is a joint-space command
+  const hw::JointVector goal_joints = robot.ExtendArm(0.25);
+  const Eigen::Vector3d goal = robot.TargetEffectorInBody();
+  EXPECT_NEAR(goal_joints.x() + goal_joints.y(), 0.0, 1e-9);  // the goal has the forearm level
+  double fastest = 0.0;
+  for (int i = 0; i < 600; ++i) {  // 6 s
+    harness.RunFor(0.01);
+    fastest = std::max(fastest, robot.arm().State().rates.cwiseAbs().maxCoeff());
+  }
+  const hw::JointVector measured = robot.arm().State().angles;
+  const Eigen::Vector3d effector = controllers::ArmEffectorInBody(robot.arm_geometry(), measured);
+  EXPECT_LT((effector - goal).norm(), 0.003) << effector.transpose() << " vs " << goal.transpose();
+  ASSERT_TRUE(robot.arm_command().has_value());
+  EXPECT_LT(robot.arm_command()->position_error, 0.003);
+  EXPECT_LT((measured - goal_joints).norm(), 0.01);  // the solution on the arm's branch
+  EXPECT_LE(fastest, 0.7 + 1e-6);                    // the servos' limit
+  EXPECT_GT(fastest, 0.3);                           // it moved, not crept
+
+  // A new goal 5 cm lower and 3 cm nearer is tracked from there.
+  const Eigen::Vector2d second(goal.x() - 0.03, goal.z() - 0.05);
+  ASSERT_TRUE(robot.SetArmGoal(second));
+  harness.RunFor(4.0);
+  const Eigen::Vector2d reached =
+      controllers::ArmForwardKinematics(robot.arm_geometry(), robot.arm().State().angles);
+  EXPECT_LT((reached - second).norm(), 0.003);
+  EXPECT_FALSE(robot.SetArmGoal(Eigen::Vector2d(3.0, 0.0)));  // out of reach: not taken
+  EXPECT_LT((robot.TargetEffectorInBody() - Eigen::Vector3d(second.x(), 0.0, second.y())).norm(),
+            1e-12);
 }
 
 }  // namespace

@@ -85,13 +85,15 @@ TEST(PickPlaceTrial, MpcTrackerPlacesEveryPackageInItsOwnSlot) {
   EXPECT_EQ(result.outcome, TrialOutcome::kSuccess) << Summary(result);
   EXPECT_EQ(result.packages_placed, result.packages_total);
   for (const PickRecord& pick : result.picks) EXPECT_TRUE(pick.success) << pick.object_marker;
-  // Every trajectory period was the MPC's, one solve per h = 0.02 s (two 100 Hz periods).
+  // Every trajectory period was the MPC's, one solve per 100 Hz period (h = 0.01 s, §6.3.2).
   EXPECT_EQ(result.trackers.acceleration_periods, 0);
   EXPECT_GT(result.trackers.mpc_solves, 1000);
   EXPECT_EQ(result.trackers.mpc_failed_solves, 0);  // no solve diverged in a fault-free flight
-  EXPECT_NEAR(static_cast<double>(result.trackers.mpc_periods) /
-                  static_cast<double>(result.trackers.mpc_solves),
-              2.0, 0.1);
+  EXPECT_EQ(result.trackers.mpc_periods, result.trackers.mpc_solves);
+  // Stagewise Newton to the convergence test within the budget: at least 95 % of the solves.
+  EXPECT_GE(static_cast<double>(result.trackers.mpc_converged_solves),
+            0.95 * static_cast<double>(result.trackers.mpc_solves))
+      << result.trackers.mpc_converged_solves << " of " << result.trackers.mpc_solves;
   ASSERT_TRUE(result.tracking.has_value());
   EXPECT_LT(result.tracking->mae_x, 0.03);
   EXPECT_LT(result.tracking->mae_y, 0.03);
@@ -108,10 +110,10 @@ TEST(PickPlaceTrial, AMissionSelectsTheMpcAndReadsItsSolverStatus) {
                       << "worlds/warehouse.toml\"\ntick 50 Hz\nimport \"" << kMissions
                       << "pick_place.mission\"\ninitial Landed\n"
                       << "extend state TakingOff {\n  entry use_controller(\"mpc\")\n}\n"
-                      // With one iteration per tick every solve spends its budget: the mission
-                      // reads that and gives up, as it would on "diverged".
+                      // The solves converge within their budget: the mission reads that (and
+                      // gives up, as it would on "diverged", to show the guard fired).
                       << "extend state WaitingForPackage {\n"
-                      << "  while mpc_solver(\"budget_spent\", for: 0.2 s) => NoneLeft\n}\n";
+                      << "  while mpc_solver(\"converged\", for: 0.2 s) => NoneLeft\n}\n";
   LoadedRun run;
   std::ostringstream err;
   ASSERT_TRUE(LoadRun(path, "", "", err, &run)) << err.str();
@@ -133,6 +135,45 @@ TEST(PickPlaceTrial, AMissionSelectsTheMpcAndReadsItsSolverStatus) {
   EXPECT_TRUE(std::any_of(result.trace.begin(), result.trace.end(), [](const auto& record) {
     return record.kind == dsl::TraceRecord::Kind::kNote && record.event == "use_controller" &&
            record.detail == "mpc";
+  })) << Summary(result);
+}
+
+// The aerial-manipulator model (5.2)-(5.8) chosen by the mission: it flies the whole trial.
+TEST(PickPlaceTrial, AMissionSelectsTheAerialManipulatorMpcAndItPlacesThePackages) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / "sortie_use_controller_manipulator";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "pick_place_mpc_manipulator.mission").string();
+  std::ofstream(path)
+      << "mission pick_place_mpc_manipulator\nrobot uav_arm\nworld \"" << kMissions
+      << "worlds/warehouse.toml\"\ntick 50 Hz\nimport \"" << kMissions
+      << "pick_place.mission\"\ninitial Landed\n"
+      << "extend state TakingOff {\n  entry use_controller(\"mpc_manipulator\")\n}\n";
+  LoadedRun run;
+  std::ostringstream err;
+  ASSERT_TRUE(LoadRun(path, "", "", err, &run)) << err.str();
+  TrialSetup setup;
+  setup.model = &*run.check.result.model;
+  setup.vocabulary = &*run.check.vocabulary;
+  setup.world = run.world;
+  setup.octree = run.octree;
+  std::string script_error;
+  setup.operator_script = UnattendedOperatorScript(*setup.model, "", &script_error).value();
+  setup.max_sim_time = 120.0;  // the first packages
+  const TrialResult result = RunTrial(setup, 1);
+  EXPECT_EQ(result.trackers.acceleration_periods, 0) << Summary(result);
+  EXPECT_GT(result.trackers.mpc_solves, 1000) << Summary(result);
+  EXPECT_EQ(result.trackers.mpc_failed_solves, 0) << Summary(result);
+  EXPECT_GE(static_cast<double>(result.trackers.mpc_converged_solves),
+            0.95 * static_cast<double>(result.trackers.mpc_solves));
+  EXPECT_GE(result.packages_placed, 1) << Summary(result);
+  ASSERT_TRUE(result.tracking.has_value());
+  EXPECT_LT(result.tracking->mae_x, 0.03);
+  EXPECT_LT(result.tracking->mae_y, 0.03);
+  EXPECT_LT(result.tracking->mae_z, 0.03);
+  EXPECT_TRUE(std::any_of(result.trace.begin(), result.trace.end(), [](const auto& record) {
+    return record.kind == dsl::TraceRecord::Kind::kNote && record.event == "use_controller" &&
+           record.detail == "mpc_manipulator";
   })) << Summary(result);
 }
 

@@ -155,7 +155,7 @@ int RunCommand(const CommandContext& context) {
   if (values.count("controller")) {
     controller = ParseTrackingController(values["controller"].as<std::string>());
     if (!controller) {
-      context.err << "sortie run: --controller must be acceleration or mpc, got '"
+      context.err << "sortie run: --controller must be acceleration, mpc or mpc_manipulator, got '"
                   << values["controller"].as<std::string>() << "'\n";
       return kExitUsage;
     }

@@ -118,7 +118,7 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
   if (values.count("controller")) {
     const auto controller = ParseTrackingController(values["controller"].as<std::string>());
     if (!controller) {
-      context.err << "sortie run: --controller must be acceleration or mpc\n";
+      context.err << "sortie run: --controller must be acceleration, mpc or mpc_manipulator\n";
       return kExitUsage;
     }
     setup.robot.tracking_controller = *controller;

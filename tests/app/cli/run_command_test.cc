@@ -95,8 +95,9 @@ TEST_F(RunCommandTest, BadJobsAndTrialsAreUsageErrors) {
   EXPECT_EQ(RunCli({kMission, "--engine", "warp", "--db", Db()}).code, kExitUsage);
   const CliResult controller = RunCli({kMission, "--controller", "pid", "--db", Db()});
   EXPECT_EQ(controller.code, kExitUsage);
-  EXPECT_NE(controller.err.find("--controller must be acceleration or mpc, got 'pid'"),
-            std::string::npos)
+  EXPECT_NE(
+      controller.err.find("--controller must be acceleration, mpc or mpc_manipulator, got 'pid'"),
+      std::string::npos)
       << controller.err;
   EXPECT_FALSE(fs::exists(Db()));
 }

@@ -94,7 +94,7 @@ TEST(RobotSystem, TheCartesianControllerDrivesTheSimulatedEffectorToItsGoal) {
   RobotSystem& robot = harness.robot();
   robot.arm().SetPower(true);
   ASSERT_EQ(robot.FoldArm(hw::ArmFoldPose::kFolded), hw::CommandResult::kAccepted);
-  harness.RunFor(4.0);
+  TakeOffOnTheAutopilot(harness);  // in the air: an extended arm would touch the floor
   EXPECT_FALSE(robot.arm_command().has_value());  // a fold pose is a joint-space command
   const hw::JointVector goal_joints = robot.ExtendArm(0.25);
   const Eigen::Vector3d goal = robot.TargetEffectorInBody();
@@ -102,7 +102,8 @@ TEST(RobotSystem, TheCartesianControllerDrivesTheSimulatedEffectorToItsGoal) {
   double fastest = 0.0;
   for (int i = 0; i < 600; ++i) {  // 6 s
     harness.RunFor(0.01);
-    fastest = std::max(fastest, robot.arm().State().rates.cwiseAbs().maxCoeff());
+    ASSERT_TRUE(robot.arm_command().has_value());
+    fastest = std::max(fastest, robot.arm_command()->joint_velocities.cwiseAbs().maxCoeff());
   }
   const hw::JointVector measured = robot.arm().State().angles;
   const Eigen::Vector3d effector = controllers::ArmEffectorInBody(robot.arm_geometry(), measured);
@@ -110,7 +111,7 @@ TEST(RobotSystem, TheCartesianControllerDrivesTheSimulatedEffectorToItsGoal) {
   ASSERT_TRUE(robot.arm_command().has_value());
   EXPECT_LT(robot.arm_command()->position_error, 0.003);
   EXPECT_LT((measured - goal_joints).norm(), 0.01);  // the solution on the arm's branch
-  EXPECT_LE(fastest, 0.7 + 1e-6);                    // the servos' limit
+  EXPECT_LE(fastest, 0.7 + 1e-12);                   // commanded within the servos' limit
   EXPECT_GT(fastest, 0.3);                           // it moved, not crept
 
   // A new goal 5 cm lower and 3 cm nearer is tracked from there.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -58,14 +59,17 @@ std::string Summary(const TrialResult& result) {
   return out.str();
 }
 
+// The seed of the fault-free trial and of the fault trials that need its first picks. Seed 2:
+// since arm_extend goes through the Cartesian controller (issue 16) the arm's path differs, and
+// seed 1 now meets the planar-PnP ambiguity of docs/plant.md (package 4's marker seen obliquely
+// from home puts the pre-pick standoff ~30 cm off; the retries run out, 0/4), a failure
+// fault-free trials have (3/32 in docs/plant.md's campaign).
+constexpr std::uint64_t kPickSeed = 2;
+
 TEST(PickPlaceTrial, FaultFreeTrialPlacesEveryPackageInItsOwnSlot) {
   auto loaded = Load();
   ASSERT_TRUE(loaded);
-  // Seed 2: since arm_extend goes through the Cartesian controller (issue 16) the arm's path
-  // differs, and seed 1 now meets the planar-PnP ambiguity of docs/plant.md (package 4's marker
-  // seen obliquely from home puts the pre-pick standoff ~30 cm off; the retries run out, 0/4),
-  // a failure fault-free trials have (3/32 in docs/plant.md's campaign).
-  const TrialResult result = RunTrial(loaded->setup, 2);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   EXPECT_EQ(result.outcome, TrialOutcome::kSuccess) << Summary(result);
   EXPECT_EQ(result.packages_placed, result.packages_total);
   ASSERT_EQ(result.picks.size(), loaded->setup.world.packages.size());
@@ -257,22 +261,24 @@ void ExpectSafeFailure(const TrialResult& result, std::string_view fault, std::s
 }
 
 TEST(PickPlaceTrial, ObjectMisplacedOnShelfEndsSafely) {
-  // The shipped file's knock (35 cm of slide) goes in a seeded direction, and for seed 1 that is
+  // The shipped file's knock (35 cm of slide) goes in a seeded direction, and for seed 1 it was
   // into the shelf's back panel: the package stops against it, 17 cm from where it was put but
   // still inside its own slot, so it is placed (a physical outcome the file's comment allows).
-  // Here the knock goes sideways (-y): the first package released (package 4, slot high_right at
+  // Here the knock goes sideways (-y): the package released (package 4, slot high_right at
   // y = 1.75 m) slides across the slot boundary at y = 1.5 m into high_left.
   auto loaded = LoadWithScenario(
       "[faults.object_misplaced_on_shelf]\n"
       "offset_m = 0.35\n"
       "direction = [0.0, -1.0]\n");
   ASSERT_TRUE(loaded);
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   ExpectSafeFailure(result, "object_misplaced_on_shelf", failure_mode::kObjectMisplaced);
   EXPECT_EQ(result.packages_placed, result.packages_total - 1) << Faults(result);
-  ASSERT_FALSE(result.picks.empty());
-  EXPECT_FALSE(result.picks.front().success) << Faults(result);  // the one pushed
-  EXPECT_TRUE(result.picks.front().place_time.has_value());
+  // The one pushed (with seed 2 not the first released): released, but not placed.
+  const auto pushed = std::find_if(result.picks.begin(), result.picks.end(),
+                                   [](const PickRecord& p) { return !p.success; });
+  ASSERT_NE(pushed, result.picks.end()) << Faults(result);
+  EXPECT_TRUE(pushed->place_time.has_value());
   // The robot believes every package placed and lands in Sorted; the world says one is not in
   // its slot: `success when all_placed` fails, and the diagnosis names the cause.
   EXPECT_EQ(result.final_state, "Sorted") << Faults(result);
@@ -285,7 +291,7 @@ TEST(PickPlaceTrial, DropInTransitIsRepickedAndPlaced) {
   // The shipped scenario: the first package held is dropped 1 s after the grasp.
   auto loaded = LoadWithFile("gripper_fails_to_hold.toml");
   ASSERT_TRUE(loaded);
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   EXPECT_TRUE(Injected(result, "gripper_fails_to_hold")) << Faults(result);
   EXPECT_TRUE(Fired(result, "Dropped")) << Faults(result);
   ASSERT_FALSE(result.picks.empty());
@@ -312,7 +318,7 @@ TEST(PickPlaceTrial, GripperFailingToHoldEveryTimeEndsSafely) {
   }
   auto loaded = LoadWithScenario(scenario);
   ASSERT_TRUE(loaded);
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   ExpectSafeFailure(result, "gripper_fails_to_hold", failure_mode::kGripperFailedToHold);
   EXPECT_EQ(result.final_state, "Hovering");
   EXPECT_EQ(result.packages_placed, 0);
@@ -321,7 +327,7 @@ TEST(PickPlaceTrial, GripperFailingToHoldEveryTimeEndsSafely) {
 TEST(PickPlaceTrial, MotionCaptureLostWhileGrippingAbortsToHovering) {
   auto loaded = LoadWithFile("mocap_lost_while_gripping.toml");
   ASSERT_TRUE(loaded);
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   ExpectSafeFailure(result, "mocap_lost_while_gripping", failure_mode::kMotionCaptureLost);
   EXPECT_EQ(result.final_state, "Hovering");
   EXPECT_TRUE(Fired(result, "Abort")) << Faults(result);
@@ -339,7 +345,7 @@ TEST(PickPlaceTrial, ControllerFailureAbortsToHovering) {
 TEST(PickPlaceTrial, GripperSwitchFailingForGoodEndsSafely) {
   auto loaded = LoadWithFile("gripper_switch_fails_to_detect.toml");
   ASSERT_TRUE(loaded);
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   ExpectSafeFailure(result, "gripper_switch_fails_to_detect", failure_mode::kGripperSwitchFailed);
   EXPECT_EQ(result.final_state, "Hovering");
   EXPECT_EQ(result.packages_placed, 0);
@@ -362,12 +368,12 @@ TEST(PickPlaceTrial, GripperSwitchFailingForOnePickIsRetriedAndSucceeds) {
   // Stuck open through the first pick's 20 s grip timeout, then well. When that pick starts
   // depends on the plant (how long the servo to the package takes), so a fault-free trial of the
   // same seed tells: up to the grip the stuck switch changes nothing the robot does.
-  const double pick_start = FirstPickStart(1);
+  const double pick_start = FirstPickStart(kPickSeed);
   ASSERT_GT(pick_start, 0.0);
   auto loaded = LoadWithScenario("[faults.gripper_switch_fails_to_detect]\nwindow = [0.0, " +
                                  std::to_string(pick_start + 22.0) + "]\n");
   ASSERT_TRUE(loaded);
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   EXPECT_TRUE(Injected(result, "gripper_switch_fails_to_detect")) << Faults(result);
   EXPECT_TRUE(Fired(result, "Reset")) << Faults(result);
   const auto retried = std::find_if(result.picks.begin(), result.picks.end(),
@@ -437,7 +443,7 @@ TEST(PickPlaceTrial, ManualOverrideMidPickAbortsControllersAndHandsOver) {
   ASSERT_TRUE(script.has_value()) << error;
   loaded->setup.operator_script = std::move(*script);
   loaded->setup.max_sim_time = kFaultTrialTime;
-  const TrialResult result = RunTrial(loaded->setup, 1);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   EXPECT_EQ(result.final_state, "ManualControl") << Faults(result);
   // The mission declares no outcome for the pilot's hands: incomplete, resting there.
   EXPECT_EQ(result.failure_mode, failure_mode::kMissionIncomplete) << Faults(result);

@@ -103,7 +103,8 @@ TEST(CheckCommand, ListBehavioursShowsSignatures) {
   EXPECT_NE(run.out.find("action\tpoke_grasp(amplitude = 0.05 m, period = 2 s)"), std::string::npos)
       << run.out;
   EXPECT_NE(run.out.find("internal\ttracking_lost(for = 0.5 s)"), std::string::npos);
-  EXPECT_NE(run.out.find("action\tuse_controller(name: \"acceleration\" | \"mpc\")"),
+  EXPECT_NE(run.out.find(
+                "action\tuse_controller(name: \"acceleration\" | \"mpc\" | \"mpc_manipulator\")"),
             std::string::npos)
       << run.out;
 }

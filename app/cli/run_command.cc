@@ -119,7 +119,8 @@ int RunCommand(const CommandContext& context) {
       "complete an interrupted campaign (ID, default: the latest) without repeating trials")(
       "max-time", po::value<double>()->default_value(900.0), "simulated seconds per trial")(
       "controller", po::value<std::string>(),
-      "trajectory tracker: acceleration (6.1)-(6.6) or mpc (DDP, §6.3.2), each with integral "
+      "trajectory tracker: acceleration (6.1)-(6.6), mpc (Stagewise Newton, §6.3.2) or "
+      "mpc_manipulator (the MPC on the aerial-manipulator model (5.2)-(5.8)), each with integral "
       "action added (not in the thesis: RobotSystemConfig::integral_gain); default acceleration, "
       "or the resumed campaign's")("trace", "print the trial's trace (single trial)")(
       "hardware", po::value<std::string>(),
@@ -154,7 +155,7 @@ int RunCommand(const CommandContext& context) {
   if (values.count("controller")) {
     controller = ParseTrackingController(values["controller"].as<std::string>());
     if (!controller) {
-      context.err << "sortie run: --controller must be acceleration or mpc, got '"
+      context.err << "sortie run: --controller must be acceleration, mpc or mpc_manipulator, got '"
                   << values["controller"].as<std::string>() << "'\n";
       return kExitUsage;
     }

@@ -36,7 +36,8 @@ TEST(ControllerConfigJson, IsOneObjectThatChangesWithEachTrackerSetting) {
   EXPECT_TRUE(
       changed([](RobotSystemConfig& c) { c.tracking_controller = TrackingController::kMpc; }));
   EXPECT_TRUE(changed([](RobotSystemConfig& c) { c.acceleration.velocity_gain_z = 4.5; }));
-  EXPECT_TRUE(changed([](RobotSystemConfig& c) { c.mpc.stagewise_newton = true; }));
+  EXPECT_TRUE(
+      changed([](RobotSystemConfig& c) { c.mpc.stagewise_newton = !c.mpc.stagewise_newton; }));
   EXPECT_TRUE(changed([](RobotSystemConfig& c) { c.mpc.model.thrust_gain = 0.25; }));
   EXPECT_TRUE(changed([](RobotSystemConfig& c) { c.status.max_saturation_time = 1.0; }));
   EXPECT_TRUE(changed([](RobotSystemConfig& c) { c.thrust_gain.command_delay_steps = 2; }));

@@ -42,13 +42,19 @@ function(sortie_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} sortie_base)
 endfunction()
 
-# sortie_test(NAME SOURCES... DEPS ...): a GoogleTest executable registered with ctest.
+# sortie_test(NAME [RUN_SERIAL] SOURCES... DEPS ...): a GoogleTest executable registered with
+# ctest. RUN_SERIAL: its tests run alone (ctest -j runs nothing beside them), for tests on the wall
+# clock whose peers (a vehicle process at real time) must not be starved of CPU by other tests.
 function(sortie_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   sortie_target_flags(${name})
   target_compile_definitions(${name} PRIVATE SORTIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              SORTIE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(ARG_RUN_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()

@@ -15,8 +15,10 @@ foreach(component base dsl controllers world hw app)
 endforeach()
 
 file(GLOB _app_hardware_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/app/hardware/*_test.cc")
-sortie_test(app_hardware_tests SOURCES ${_app_hardware_tests} DEPS sortie_app_hardware sortie_app_robot
-                                sortie_console)
+# RUN_SERIAL: the hardware runs fly `sortie vehicle` on the wall clock over loopback; beside other
+# tests on two cores, the vehicle's 0.5 s offboard timeout could fire from CPU starvation alone.
+sortie_test(app_hardware_tests RUN_SERIAL SOURCES ${_app_hardware_tests}
+            DEPS sortie_app_hardware sortie_app_robot sortie_console)
 if(TARGET sortie_hw_camera)  # [camera] is read only with OpenCV (issue 18's camera path)
   target_compile_definitions(app_hardware_tests PRIVATE SORTIE_TEST_HAVE_CAMERA=1)
 endif()

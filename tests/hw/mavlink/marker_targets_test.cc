@@ -157,7 +157,8 @@ TEST(LandingTargetTrackerTest, AReceiverWithItsOwnMountingSeesTheSameMarkerInThe
   target.q = {std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f, 0.0f};
   tracker.OnLandingTarget(target, 0.01);  // malformed: dropped, counted
   EXPECT_EQ(tracker.dropped(), 1u);
-  const TrackedMarker* marker = tracker.Output().Find(9);
+  const TrackerOutput output = tracker.Output();  // Find points into it
+  const TrackedMarker* marker = output.Find(9);
   ASSERT_NE(marker, nullptr);
   ExpectPoseNear(tracker.CameraInBody() * marker->pose_in_camera, ForwardCamera() * in_camera,
                  1e-5);

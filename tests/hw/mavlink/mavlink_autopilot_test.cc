@@ -465,7 +465,8 @@ TEST_F(MavlinkLoopbackTest, LandingTargetsReachTheTrackerAndStopWithTheLink) {
   }
   tracker.SetTime(clock_.Now());
   EXPECT_EQ(tracker.messages(), 10u);
-  const TrackedMarker* marker = tracker.Output().Find(4);
+  const TrackerOutput output = tracker.Output();  // Find points into it
+  const TrackedMarker* marker = output.Find(4);
   ASSERT_NE(marker, nullptr);
   EXPECT_LT((marker->pose_in_camera.translation() - in_camera.translation()).norm(), 1e-6);
   EXPECT_TRUE(tracker.Output().healthy);

@@ -236,7 +236,8 @@ TEST(PinholeCameraTest, SimTrackerDeliversFramesLate) {
   HoldAt(hardware, ViewingPose(), 0.04);  // first frame at t = 0, delivered at 0.05 s
   EXPECT_EQ(hardware.tracker().Output().Find(kPackageMarker), nullptr);
   HoldAt(hardware, ViewingPose(), 0.02);
-  const TrackedMarker* marker = hardware.tracker().Output().Find(kPackageMarker);
+  const TrackerOutput output = hardware.tracker().Output();  // Find points into it
+  const TrackedMarker* marker = output.Find(kPackageMarker);
   ASSERT_NE(marker, nullptr);
   const world::Package& package = hardware.world().packages[0];
   const Eigen::Isometry3d truth = (ViewingPose() * world.robot.camera_in_body).inverse() *

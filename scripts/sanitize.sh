@@ -80,13 +80,16 @@ run_suites() {
 binary_tests='^(RunSignals|RunResume|Merge|RunExitCodes|CliFiles|CliUsage|Replay)[.]'
 
 # One `sortie run --controller mpc` trial of build-asan's real binary (issue 17: every MPC trial
-# once aborted under ASan/UBSan, from an uninitialised Eigen::LLT in DdpSolver).
+# once aborted under ASan/UBSan, from an uninitialised Eigen::LLT in DdpSolver). What is checked
+# is the code, not the mission: exit 0 (success) or 1 (the trial failed) both pass; 2 and above
+# (bad input, an internal error, 97/98 from the sanitizers) and any sanitizer report fail.
+# --max-time bounds it (under ASan a simulated second of the 100 Hz MPC costs about 0.4 s).
 mpc_trial() {
   local status=0
-  build-asan/sortie run missions/pick_place.mission --seed 7 --controller mpc \
+  build-asan/sortie run missions/pick_place.mission --seed 7 --controller mpc --max-time 150 \
     --db "$scratch/mpc.db" > "$scratch/mpc.out" 2>&1 || status=$?
   cat "$scratch/mpc.out"
-  if [ "$status" -ne 0 ] || grep -q "runtime error\|AddressSanitizer\|LeakSanitizer" "$scratch/mpc.out"; then
+  if [ "$status" -gt 1 ] || grep -q "runtime error\|AddressSanitizer\|LeakSanitizer" "$scratch/mpc.out"; then
     echo "sanitize: the --controller mpc trial failed (exit $status) under ASan/UBSan" >&2
     exit 1
   fi

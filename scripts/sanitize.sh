@@ -83,10 +83,11 @@ binary_tests='^(RunSignals|RunResume|Merge|RunExitCodes|CliFiles|CliUsage|Replay
 # once aborted under ASan/UBSan, from an uninitialised Eigen::LLT in DdpSolver). What is checked
 # is the code, not the mission: exit 0 (success) or 1 (the trial failed) both pass; 2 and above
 # (bad input, an internal error, 97/98 from the sanitizers) and any sanitizer report fail.
-# --max-time bounds it (under ASan a simulated second of the 100 Hz MPC costs about 0.4 s).
+# --max-time bounds it: under ASan a simulated second of the 100 Hz MPC costs about 2.4 s of wall
+# (150 s took 360 s), so 60 s covers take-off, the marker search and the first approach.
 mpc_trial() {
   local status=0
-  build-asan/sortie run missions/pick_place.mission --seed 7 --controller mpc --max-time 150 \
+  build-asan/sortie run missions/pick_place.mission --seed 7 --controller mpc --max-time 60 \
     --db "$scratch/mpc.db" > "$scratch/mpc.out" 2>&1 || status=$?
   cat "$scratch/mpc.out"
   if [ "$status" -gt 1 ] || grep -q "runtime error\|AddressSanitizer\|LeakSanitizer" "$scratch/mpc.out"; then

@@ -104,6 +104,24 @@ const AxisError* FindAxis(const CampaignStatistics& s, std::string_view axis) {
   return FindAxis(s.errors, axis);
 }
 
+}  // namespace
+
+std::string MpcSolvesLine(const CampaignStatistics& s) {
+  const TrackerUsage& u = s.tracker_usage;
+  if (u.mpc_solves == 0) return "";
+  std::string line = "MPC solves: " + std::to_string(u.mpc_solves) +
+                     ", converged within the tick: " + std::to_string(u.mpc_converged_solves) +
+                     " (" + Format("%.1f", 100.0 * s.mpc_converged_fraction.value_or(0.0)) +
+                     " %), failed: " + std::to_string(u.mpc_failed_solves);
+  if (s.tracker_usage_trials < s.counts.trials) {
+    line += " (" + std::to_string(s.tracker_usage_trials) + " of " +
+            std::to_string(s.counts.trials) + " trials recorded them)";
+  }
+  return line;
+}
+
+namespace {
+
 void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campaigns) {
   for (const CampaignStatistics& s : campaigns) {
     const CampaignRecord& c = s.campaign;
@@ -114,6 +132,12 @@ void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campai
         << ".." << c.seed_last << ", faults "
         << (c.fault_scenario_path.empty() ? std::string("none") : c.fault_scenario_path)
         << ", created " << c.created << ", sortie " << c.sortie_version << "\n";
+    if (s.tracker_usage_trials > 0) {  // schema 3 (issue 16)
+      const TrackerUsage& u = s.tracker_usage;
+      out << "  trackers flew: acceleration " << u.acceleration_periods << " periods, mpc "
+          << u.mpc_periods << " periods\n";
+      if (const std::string line = MpcSolvesLine(s); !line.empty()) out << "  " << line << "\n";
+    }
   }
   out << "\n";
 
@@ -284,7 +308,14 @@ void WriteJson(std::ostream& out, const std::vector<CampaignStatistics>& campaig
           << ", \"ci95\": [" << JsonNumber(e.interval95.low) << ", "
           << JsonNumber(e.interval95.high) << "], \"unit\": " << JsonString(e.unit) << "}";
     }
+    const TrackerUsage& u = s.tracker_usage;
     out << "}, \"picking_rms_position_m\": " << JsonOptional(s.picking_rms_position)
+        << ",\n   \"tracker_usage_trials\": " << s.tracker_usage_trials
+        << ", \"acceleration_periods\": " << u.acceleration_periods
+        << ", \"mpc_periods\": " << u.mpc_periods << ", \"mpc_solves\": " << u.mpc_solves
+        << ", \"mpc_converged_solves\": " << u.mpc_converged_solves
+        << ", \"mpc_failed_solves\": " << u.mpc_failed_solves
+        << ", \"mpc_converged_fraction\": " << JsonOptional(s.mpc_converged_fraction)
         << ",\n   \"failure_modes\": [";
     for (std::size_t f = 0; f < s.failure_modes.size(); ++f) {
       const FailureModeCount& m = s.failure_modes[f];
@@ -390,6 +421,16 @@ void WriteCsv(std::ostream& out, const std::vector<CampaignStatistics>& campaign
   }
   row("picking_rms_position", "m",
       [&](const CampaignStatistics& s) { return optional(s.picking_rms_position); });
+  row("mpc_solves", "",
+      [](const CampaignStatistics& s) { return std::to_string(s.tracker_usage.mpc_solves); });
+  row("mpc_converged_solves", "", [](const CampaignStatistics& s) {
+    return std::to_string(s.tracker_usage.mpc_converged_solves);
+  });
+  row("mpc_failed_solves", "", [](const CampaignStatistics& s) {
+    return std::to_string(s.tracker_usage.mpc_failed_solves);
+  });
+  row("mpc_converged_fraction", "",
+      [&](const CampaignStatistics& s) { return optional(s.mpc_converged_fraction); });
   std::set<std::string> modes;
   for (const CampaignStatistics& s : campaigns) {
     for (const FailureModeCount& f : s.failure_modes) modes.insert(f.failure_mode);
@@ -500,6 +541,21 @@ CampaignStatistics ComputeStatistics(const TrialDatabase& database, std::int64_t
   summarise_errors(database.Tracking(campaign_id), &s.tracked_trials, &s.errors, &s.rms_position);
   summarise_errors(database.Tracking(campaign_id, TrialDatabase::TrackingPhase::kPicking),
                    &s.picking_tracked_trials, &s.picking_errors, &s.picking_rms_position);
+  const std::vector<TrackerUsage> usages = database.TrackerUsages(campaign_id);
+  s.tracker_usage_trials = static_cast<int>(usages.size());
+  for (const TrackerUsage& u : usages) {
+    TrackerUsage& sum = s.tracker_usage;
+    sum.acceleration_periods += u.acceleration_periods;
+    sum.mpc_periods += u.mpc_periods;
+    sum.mpc_solves += u.mpc_solves;
+    sum.mpc_converged_solves += u.mpc_converged_solves;
+    sum.mpc_failed_solves += u.mpc_failed_solves;
+    sum.excluded_tracking_periods += u.excluded_tracking_periods;
+  }
+  if (s.tracker_usage.mpc_solves > 0) {
+    s.mpc_converged_fraction = static_cast<double>(s.tracker_usage.mpc_converged_solves) /
+                               static_cast<double>(s.tracker_usage.mpc_solves);
+  }
   s.failure_modes = database.FailureModes(campaign_id);
   s.injected_vs_diagnosed = BuildConfusionMatrix(database.InjectedVsDiagnosedFaults(campaign_id));
   return s;

@@ -62,13 +62,22 @@ struct CampaignStatistics {
   // over the trials that picked; empty from a database made before picking_tracking.
   int picking_tracked_trials = 0;
   std::vector<AxisError> picking_errors;
-  std::optional<double> picking_rms_position;   // m
-  std::vector<FailureModeCount> failure_modes;  // Table 6.4, most frequent first
-  ConfusionMatrix injected_vs_diagnosed;        // issue 16 (confusion_matrix.h)
+  std::optional<double> picking_rms_position;  // m
+  // Schema 3 (issue 16): how the trackers flew, summed over the trials that recorded it; 0 trials
+  // from an older file.
+  int tracker_usage_trials = 0;
+  TrackerUsage tracker_usage;
+  std::optional<double> mpc_converged_fraction;  // converged / solves; empty without solves
+  std::vector<FailureModeCount> failure_modes;   // Table 6.4, most frequent first
+  ConfusionMatrix injected_vs_diagnosed;         // issue 16 (confusion_matrix.h)
   // 95 % intervals of the two success rates (issue 17); empty with the rate.
   std::optional<ConfidenceInterval> pick_success_wilson, pick_success_clopper_pearson;
   std::optional<ConfidenceInterval> overall_success_wilson, overall_success_clopper_pearson;
 };
+
+// "MPC solves: N, converged within the tick: X (Y %), failed: Z" for a campaign whose trials
+// solved the MPC (the rest of the solves spent their iteration budget); "" otherwise (issue 16).
+std::string MpcSolvesLine(const CampaignStatistics& s);
 
 // Fewer tracked trials than this make the bootstrap intervals of Figure 6.10 unreliable: `stats`
 // warns.

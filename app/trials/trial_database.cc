@@ -276,8 +276,27 @@ CREATE TABLE picking_tracking (
 ) WITHOUT ROWID;
 )sql";
 
+// Version 3 (issue 16): how each trial's trajectory trackers flew (TrackerUsage,
+// app/robot/robot_metrics.h): control periods per tracker and how the MPC's solves ended, so that
+// `sortie stats` reports the converged fraction. A trial of an older file has no row. No wall
+// times: they would break a campaign's determinism.
+constexpr const char* kMigrateV2ToV3Sql = R"sql(
+CREATE TABLE tracker_usage (
+  campaign_id               INTEGER NOT NULL,
+  trial_index               INTEGER NOT NULL,
+  acceleration_periods      INTEGER NOT NULL CHECK (acceleration_periods >= 0),
+  mpc_periods               INTEGER NOT NULL CHECK (mpc_periods >= 0),
+  mpc_solves                INTEGER NOT NULL CHECK (mpc_solves >= 0),
+  mpc_converged_solves      INTEGER NOT NULL CHECK (mpc_converged_solves BETWEEN 0 AND mpc_solves),
+  mpc_failed_solves         INTEGER NOT NULL CHECK (mpc_failed_solves BETWEEN 0 AND mpc_solves),
+  excluded_tracking_periods INTEGER NOT NULL CHECK (excluded_tracking_periods >= 0),
+  PRIMARY KEY (campaign_id, trial_index),
+  FOREIGN KEY (campaign_id, trial_index) REFERENCES trials ON DELETE CASCADE
+) WITHOUT ROWID;
+)sql";
+
 // The migrations: kMigrations[v - 1] takes version v to v + 1.
-constexpr const char* kMigrations[] = {kMigrateV1ToV2Sql};
+constexpr const char* kMigrations[] = {kMigrateV1ToV2Sql, kMigrateV2ToV3Sql};
 static_assert(std::size(kMigrations) == kTrialDatabaseSchemaVersion - 1);
 
 // ---------------------------------------------------------------------------------------------
@@ -454,6 +473,7 @@ struct TrialDatabase::Impl {
       insert_samples;
   std::unique_ptr<Statement> insert_injected_fault;    // issue 16; prepared on first use
   std::unique_ptr<Statement> insert_picking_tracking;  // issue 16; prepared on first use
+  std::unique_ptr<Statement> insert_tracker_usage;     // schema 3; prepared on first use
   bool empty_sqlite = false;  // Identify() found an sqlite file without any schema
 
   ~Impl() {
@@ -466,6 +486,7 @@ struct TrialDatabase::Impl {
     insert_samples.reset();
     insert_injected_fault.reset();
     insert_picking_tracking.reset();
+    insert_tracker_usage.reset();
     if (db != nullptr) sqlite3_close_v2(db);
   }
 
@@ -761,6 +782,20 @@ struct TrialDatabase::Impl {
     return insert_picking_tracking.get();
   }
 
+  // Schema 3 (issue 16): the tracker_usage table, in every file of version 3 or later (a
+  // read-only older file has none: its trials read back with zero counts).
+  bool HasTrackerUsage() const { return file_version >= 3; }
+  Statement& InsertTrackerUsage() {
+    if (!insert_tracker_usage) {
+      insert_tracker_usage = std::make_unique<Statement>(
+          db, path_text,
+          "INSERT INTO tracker_usage (campaign_id, trial_index, acceleration_periods, "
+          "mpc_periods, mpc_solves, mpc_converged_solves, mpc_failed_solves, "
+          "excluded_tracking_periods) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+    }
+    return *insert_tracker_usage;
+  }
+
   // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.
   void RequireCampaign(std::int64_t campaign_id) {
     Statement statement(db, path_text, "SELECT 1 FROM campaigns WHERE id = ?");
@@ -796,6 +831,23 @@ TrialDatabase& TrialDatabase::operator=(TrialDatabase&&) noexcept = default;
 const std::filesystem::path& TrialDatabase::path() const { return impl_->path; }
 
 namespace {
+
+// Schema 3: the tracker_usage columns in TrackerUsage's order, for one campaign (?1).
+constexpr const char* kSelectTrackerUsage =
+    "SELECT acceleration_periods, mpc_periods, mpc_solves, mpc_converged_solves, "
+    "mpc_failed_solves, excluded_tracking_periods FROM "
+    "tracker_usage WHERE campaign_id = ?1";
+
+TrackerUsage ReadTrackerUsageRow(const Statement& s) {
+  TrackerUsage u;
+  u.acceleration_periods = s.Int(0);
+  u.mpc_periods = s.Int(1);
+  u.mpc_solves = s.Int(2);
+  u.mpc_converged_solves = s.Int(3);
+  u.mpc_failed_solves = s.Int(4);
+  u.excluded_tracking_periods = s.Int(5);
+  return u;
+}
 
 CampaignRecord ReadCampaignRow(const Statement& s, int version) {
   CampaignRecord c;
@@ -1038,6 +1090,11 @@ std::vector<std::string> TrialDatabase::MissingFeatures() const {
     missing.push_back(
         "the injected faults beside the diagnosis (stats' confusion matrix): schema 2");
   }
+  if (version < 3) {
+    missing.push_back(
+        "the trackers' periods and the MPC's solve counts (stats' MPC solves): "
+        "schema 3");
+  }
   return missing;
 }
 
@@ -1192,13 +1249,27 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
       }
       fault.Run();
     }
+
+    {  // schema 3 (issue 16): how the trackers flew, every trial
+      const TrackerUsage& u = result.trackers;
+      Statement& usage = impl.InsertTrackerUsage();
+      usage.Bind(1, campaign_id)
+          .Bind(2, static_cast<std::int64_t>(trial_index))
+          .Bind(3, u.acceleration_periods)
+          .Bind(4, u.mpc_periods)
+          .Bind(5, u.mpc_solves)
+          .Bind(6, u.mpc_converged_solves)
+          .Bind(7, u.mpc_failed_solves)
+          .Bind(8, u.excluded_tracking_periods);
+      usage.Run();
+    }
     impl.commit->Run();
   } catch (...) {
     // Nothing of a failed trial stays. Bindings may point into `result`: clear them.
     for (Statement* s :
          {impl.insert_trial.get(), impl.insert_transition.get(), impl.insert_pick.get(),
           impl.insert_tracking.get(), impl.insert_samples.get(), impl.insert_injected_fault.get(),
-          impl.insert_picking_tracking.get()}) {
+          impl.insert_picking_tracking.get(), impl.insert_tracker_usage.get()}) {
       if (s != nullptr) s->Reset();
     }
     sqlite3_exec(impl.db, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -1317,6 +1388,12 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
                           faults.OptionalReal(4).value_or(0.0), faults.Text(5)});
       }
     }
+    if (impl.HasTrackerUsage()) {  // schema 3
+      Statement usage(impl.db, impl.path_text,
+                      std::string(kSelectTrackerUsage) + " AND trial_index = ?2");
+      usage.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+      if (usage.Step()) r.trackers = ReadTrackerUsageRow(usage);
+    }
     impl.Exec("COMMIT", "reading a trial");
     return stored;
   } catch (...) {
@@ -1401,6 +1478,17 @@ std::vector<TrackingMetrics> TrialDatabase::Tracking(std::int64_t campaign_id,
                                       select.Real(6), select.Real(7), select.Int(8)});
   }
   return metrics;
+}
+
+std::vector<TrackerUsage> TrialDatabase::TrackerUsages(std::int64_t campaign_id) const {
+  impl_->RequireCampaign(campaign_id);
+  if (!impl_->HasTrackerUsage()) return {};
+  Statement select(impl_->db, impl_->path_text,
+                   std::string(kSelectTrackerUsage) + " ORDER BY trial_index");
+  select.Bind(1, campaign_id);
+  std::vector<TrackerUsage> usages;
+  while (select.Step()) usages.push_back(ReadTrackerUsageRow(select));
+  return usages;
 }
 
 std::string TrialDatabase::IntegrityCheck() const {

@@ -28,8 +28,9 @@ namespace sortie::app {
 
 // The schema this build writes (PRAGMA user_version). Older versions are migrated on open for
 // writing, read as they are when opened read-only (MissingFeatures() says what they lack); newer
-// ones are refused. 1: sortie 0.1; 2: campaigns by content, trial samples (issues 17, 21).
-inline constexpr int kTrialDatabaseSchemaVersion = 2;
+// ones are refused. 1: sortie 0.1; 2: campaigns by content, trial samples (issues 17, 21);
+// 3: the trackers' periods and the MPC's solve counts per trial (issue 16, table tracker_usage).
+inline constexpr int kTrialDatabaseSchemaVersion = 3;
 // PRAGMA application_id of a sortie database: "SRTI" as a big-endian 32-bit integer.
 inline constexpr std::int32_t kTrialDatabaseApplicationId = 0x53525449;
 
@@ -228,6 +229,10 @@ class TrialDatabase {
   enum class TrackingPhase { kFlight, kPicking };
   std::vector<TrackingMetrics> Tracking(std::int64_t campaign_id,
                                         TrackingPhase phase = TrackingPhase::kFlight) const;
+
+  // Schema 3 (issue 16): how the trajectory trackers flew each trial (periods, the MPC's solves
+  // and how they ended), by trial index; empty from a file older than version 3.
+  std::vector<TrackerUsage> TrackerUsages(std::int64_t campaign_id) const;
 
   // The input files of a campaign, in order (empty for a version-1 campaign).
   std::vector<CampaignFile> CampaignFiles(std::int64_t campaign_id) const;

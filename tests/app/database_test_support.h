@@ -90,7 +90,8 @@ inline std::string DumpDatabase(const std::filesystem::path& path) {
              "ORDER BY campaign_id, trial_index;"
              "SELECT * FROM transitions ORDER BY campaign_id, trial_index, sequence;"
              "SELECT * FROM picks ORDER BY campaign_id, trial_index, pick_index;"
-             "SELECT * FROM tracking ORDER BY campaign_id, trial_index;");
+             "SELECT * FROM tracking ORDER BY campaign_id, trial_index;"
+             "SELECT * FROM tracker_usage ORDER BY campaign_id, trial_index;");
 }
 
 // A unit-test stand-in for the simulator's trial runner: a TrialResult that depends only on the
@@ -166,6 +167,14 @@ struct FakeTrialForTests {
       }
       result.trace.push_back(std::move(record));
     }
+    // Drawn last, so that the fields above are what they were before schema 3 (issue 16).
+    result.trackers.mpc_periods = static_cast<std::int64_t>(1000 + random() % 1000);
+    result.trackers.acceleration_periods = static_cast<std::int64_t>(random() % 100);
+    result.trackers.mpc_solves = result.trackers.mpc_periods;
+    result.trackers.mpc_failed_solves = static_cast<std::int64_t>(random() % 3);
+    result.trackers.mpc_converged_solves = result.trackers.mpc_solves -
+                                           result.trackers.mpc_failed_solves -
+                                           static_cast<std::int64_t>(random() % 50);
     result.sim_time = time;
     return result;
   }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -110,12 +111,44 @@ TEST_F(RunCommandTest, TheMpcFliesWhenAskedAndTheCampaignRecordsIt) {
   EXPECT_EQ(r.code, kExitFailure) << r.out << r.err;  // a trial cut short is not a success
   EXPECT_NE(r.out.find("trackers         mpc "), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("acceleration"), std::string::npos) << r.out;
+  // Issue 16: the solve counts the run printed are the ones the campaign stored (schema 3).
+  std::smatch printed;
+  ASSERT_TRUE(std::regex_search(
+      r.out, printed,
+      std::regex(R"(mpc (\d+) periods, (\d+) solves \((\d+) converged, (\d+) failed\))")))
+      << r.out;
+  const std::int64_t periods = std::stoll(printed[1]), solves = std::stoll(printed[2]),
+                     converged = std::stoll(printed[3]), failed = std::stoll(printed[4]);
+  EXPECT_GT(solves, 0);
+  EXPECT_GT(converged, 0);
   {
     TrialDatabase::Options options;
     options.mode = TrialDatabase::Mode::kReadOnly;
     const TrialDatabase database(Db(), options);
     EXPECT_EQ(database.ReadCampaign(1).controller, "mpc");
+    const std::vector<TrackerUsage> stored = database.TrackerUsages(1);
+    ASSERT_EQ(stored.size(), 1u);
+    EXPECT_EQ(stored[0].mpc_periods, periods);
+    EXPECT_EQ(stored[0].mpc_solves, solves);
+    EXPECT_EQ(stored[0].mpc_converged_solves, converged);
+    EXPECT_EQ(stored[0].mpc_failed_solves, failed);
+    EXPECT_EQ(stored[0].acceleration_periods, 0);
+    EXPECT_EQ(database.ReadTrial(1, 0)->result.trackers, stored[0]);
   }
+  const CliResult mpc_stats = RunSortie("stats", {Db()});
+  EXPECT_EQ(mpc_stats.code, kExitOk) << mpc_stats.err;
+  EXPECT_NE(mpc_stats.out.find("MPC solves: " + std::to_string(solves) +
+                               ", converged within the tick: " + std::to_string(converged) + " ("),
+            std::string::npos)
+      << mpc_stats.out;
+  EXPECT_NE(mpc_stats.out.find("failed: " + std::to_string(failed) + "\n"), std::string::npos)
+      << mpc_stats.out;
+  const CliResult json = RunSortie("stats", {Db(), "--format", "json"});
+  EXPECT_NE(json.out.find("\"mpc_solves\": " + std::to_string(solves) +
+                          ", \"mpc_converged_solves\": " + std::to_string(converged) +
+                          ", \"mpc_failed_solves\": " + std::to_string(failed)),
+            std::string::npos)
+      << json.out;
 
   // Resuming it with the other tracker would mix two controllers in one campaign.
   const CliResult resume =
@@ -135,6 +168,13 @@ TEST_F(RunCommandTest, TheMpcFliesWhenAskedAndTheCampaignRecordsIt) {
   EXPECT_NE(stats.out.find("acceleration  (6.1)-(6.6) + integral action"), std::string::npos)
       << stats.out;
   EXPECT_NE(stats.out.find("mpc           MPC of §6.3.2"), std::string::npos) << stats.out;
+  // One solve-count line, the MPC campaign's; the acceleration campaign solved nothing.
+  const std::size_t line = stats.out.find("MPC solves: ");
+  ASSERT_NE(line, std::string::npos) << stats.out;
+  EXPECT_EQ(stats.out.find("MPC solves: ", line + 1), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("trackers flew: acceleration 0 periods, mpc " + std::to_string(periods)),
+            std::string::npos)
+      << stats.out;
 }
 
 TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {

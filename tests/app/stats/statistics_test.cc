@@ -197,6 +197,66 @@ TEST(Statistics, JsonAndCsvUseSiUnits) {
   }
 }
 
+// Issue 16: the MPC's solves summed over the trials (schema 3's tracker_usage), with the fraction
+// that converged within the tick, in the table, JSON and CSV; an acceleration campaign has none.
+TEST(Statistics, MpcSolvesAreSummedOverTrialsWithTheConvergedFraction) {
+  TempDirectory dir("mpc_solves");
+  const auto path = dir / "sortie.db";
+  BuildKnownDatabase(path);
+  ASSERT_EQ(Sql(path, R"sql(
+    INSERT INTO tracker_usage VALUES
+      (1, 0, 28000, 0, 0, 0, 0, 3),
+      (1, 1, 27000, 0, 0, 0, 0, 0),
+      (2, 0, 10, 4000, 4000, 3990, 0, 0),
+      (2, 1, 0, 1000, 1000, 900, 5, 12);
+  )sql"),
+            "");
+  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const CampaignStatistics acceleration = ComputeStatistics(database, 1);
+  const CampaignStatistics mpc = ComputeStatistics(database, 2);
+  EXPECT_EQ(acceleration.tracker_usage_trials, 2);
+  EXPECT_EQ(acceleration.tracker_usage.acceleration_periods, 55000);
+  EXPECT_FALSE(acceleration.mpc_converged_fraction.has_value());
+  EXPECT_EQ(MpcSolvesLine(acceleration), "");
+  EXPECT_EQ(mpc.tracker_usage_trials, 2);
+  EXPECT_EQ(mpc.tracker_usage.mpc_solves, 5000);
+  EXPECT_EQ(mpc.tracker_usage.mpc_converged_solves, 4890);
+  EXPECT_EQ(mpc.tracker_usage.mpc_failed_solves, 5);
+  EXPECT_EQ(mpc.tracker_usage.excluded_tracking_periods, 12);
+  EXPECT_DOUBLE_EQ(*mpc.mpc_converged_fraction, 0.978);
+  EXPECT_EQ(MpcSolvesLine(mpc),
+            "MPC solves: 5000, converged within the tick: 4890 (97.8 %), failed: 5");
+
+  std::ostringstream table, json, csv;
+  WriteStatistics(table, {acceleration, mpc}, StatisticsFormat::kTable);
+  EXPECT_NE(table.str().find("  trackers flew: acceleration 10 periods, mpc 5000 periods\n  MPC "
+                             "solves: 5000, converged within the tick: 4890 (97.8 %)"),
+            std::string::npos)
+      << table.str();
+  EXPECT_NE(table.str().find("trackers flew: acceleration 55000 periods, mpc 0 periods\n"),
+            std::string::npos)
+      << table.str();
+  WriteStatistics(json, {mpc}, StatisticsFormat::kJson);
+  EXPECT_NE(json.str().find("\"tracker_usage_trials\": 2, \"acceleration_periods\": 10, "
+                            "\"mpc_periods\": 5000, \"mpc_solves\": 5000, "
+                            "\"mpc_converged_solves\": 4890, \"mpc_failed_solves\": 5, "
+                            "\"mpc_converged_fraction\": 0.978"),
+            std::string::npos)
+      << json.str();
+  WriteStatistics(csv, {acceleration, mpc}, StatisticsFormat::kCsvMetrics);
+  EXPECT_NE(csv.str().find("mpc_solves,,0,5000\nmpc_converged_solves,,0,4890\n"
+                           "mpc_failed_solves,,0,5\nmpc_converged_fraction,,,0.978\n"),
+            std::string::npos)
+      << csv.str();
+
+  // A campaign part of whose trials predate schema 3 says over how many trials it counted.
+  ASSERT_EQ(Sql(path, "DELETE FROM tracker_usage WHERE campaign_id = 2 AND trial_index = 1"), "");
+  const TrialDatabase again(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  EXPECT_EQ(MpcSolvesLine(ComputeStatistics(again, 2)),
+            "MPC solves: 4000, converged within the tick: 3990 (99.8 %), failed: 0 (1 of 2 "
+            "trials recorded them)");
+}
+
 TEST(SvgPlot, HistogramBinsAreHalfOpenWithTheMaximumInTheLastBin) {
   const Histogram h = MakeHistogram({0.0, 0.5, 1.0, 1.99, 2.0, 3.0, 3.5, -1.0}, 0.0, 1.0, 3);
   EXPECT_EQ(h.counts, (std::vector<int>{2, 2, 2}));

@@ -117,6 +117,15 @@ TEST(CampaignMerge, ThreeShardsOfFourEqualTwelveTrialsRunWhole) {
   EXPECT_EQ(report.trials, 12);
   EXPECT_EQ(report.inputs, 3);
   EXPECT_EQ(DumpDatabase(dir / "merged.db"), DumpDatabase(whole));
+  // Issue 16: every trial's tracker usage (schema 3) is carried, so the converged fraction is the
+  // whole campaign's.
+  const std::string usage =
+      "SELECT count(*), sum(mpc_solves), sum(mpc_converged_solves) FROM "
+      "tracker_usage";
+  EXPECT_EQ(Sql(dir / "merged.db", usage), Sql(whole, usage));
+  EXPECT_EQ(Sql(whole, "SELECT count(*) FROM tracker_usage"), "12\n");
+  EXPECT_NE(StatisticsText(dir / "merged.db", StatisticsFormat::kTable).find("MPC solves: "),
+            std::string::npos);
   for (const StatisticsFormat format :
        {StatisticsFormat::kTable, StatisticsFormat::kJson, StatisticsFormat::kCsv}) {
     EXPECT_EQ(StatisticsText(dir / "merged.db", format), StatisticsText(whole, format));

@@ -138,6 +138,8 @@ TEST(Campaign, ResumeRunsOnlyTheMissingTrialsAndMatchesAnUninterruptedRun) {
     RunCampaign(database, same_id, FakeTrialForTests{});
   }
   EXPECT_EQ(DumpDatabase(interrupted), DumpDatabase(uninterrupted));
+  // The dump includes each trial's tracker usage (schema 3, issue 16): all 20 are stored.
+  EXPECT_EQ(Sql(interrupted, "SELECT count(*) FROM tracker_usage"), "20\n");
 }
 
 TEST(Campaign, ResumingACompleteCampaignRunsNothing) {

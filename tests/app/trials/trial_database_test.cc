@@ -119,16 +119,16 @@ TEST(TrialDatabase, NewFileGetsVersionedSortieSchemaInWalMode) {
   TempDirectory dir("schema");
   const auto path = dir / "sortie.db";
   { TrialDatabase database(path); }
-  EXPECT_EQ(Sql(path, "PRAGMA user_version"), "2\n");
+  EXPECT_EQ(Sql(path, "PRAGMA user_version"), "3\n");
   EXPECT_EQ(Sql(path, "PRAGMA application_id"), std::to_string(kTrialDatabaseApplicationId) + "\n");
   EXPECT_EQ(Sql(path, "PRAGMA journal_mode"), "wal\n");
   EXPECT_EQ(Sql(path, "SELECT key, value FROM meta WHERE key != 'created_by' ORDER BY key"),
-            "application|sortie\nschema_version|2\n");
+            "application|sortie\nschema_version|3\n");
   EXPECT_EQ(
       Sql(path, "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view') ORDER BY name"),
       "campaign_files\ncampaign_parameters\ncampaign_summary\ncampaigns\nfailure_modes\n"
       "hardware_trials\ninjected_faults\nmeta\npick_times\npicking_tracking\npicks\nrejections\n"
-      "tracking\n"
+      "tracker_usage\ntracking\n"
       "tracking_summary\ntransitions\ntrial_samples\ntrials\n");
 }
 
@@ -321,11 +321,13 @@ TEST(TrialDatabase, NewerSchemaIsRefusedAndLeftUntouched) {
     TrialDatabase database(path);
     database.CreateCampaign(TestCampaignSpec(1, 0));
   }
-  Sql(path, "PRAGMA user_version = 3");
+  Sql(path, "PRAGMA user_version = " + std::to_string(kTrialDatabaseSchemaVersion + 1));
   const std::string bytes = FileBytes(path);
   std::string message;
   EXPECT_EQ(ErrorKindOf([&] { TrialDatabase database(path); }, &message), Kind::kNewerSchema);
-  EXPECT_NE(message.find("schema version 3"), std::string::npos) << message;
+  EXPECT_NE(message.find("schema version " + std::to_string(kTrialDatabaseSchemaVersion + 1)),
+            std::string::npos)
+      << message;
   EXPECT_EQ(
       ErrorKindOf([&] { TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly}); }),
       Kind::kNewerSchema);

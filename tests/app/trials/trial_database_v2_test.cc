@@ -63,7 +63,7 @@ TEST(TrialDatabaseVersion1, OpensReadOnlyAsItIsAndSaysWhatItLacks) {
     TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
     EXPECT_EQ(database.schema_version(), 1);
     const std::vector<std::string> missing = database.MissingFeatures();
-    ASSERT_EQ(missing.size(), 5u);
+    ASSERT_EQ(missing.size(), 6u);
     EXPECT_NE(missing[0].find("campaign inputs by content"), std::string::npos);
     EXPECT_NE(missing[1].find("trial samples"), std::string::npos);
     EXPECT_NE(missing[2].find("hardware trial marks"), std::string::npos);
@@ -71,6 +71,7 @@ TEST(TrialDatabaseVersion1, OpensReadOnlyAsItIsAndSaysWhatItLacks) {
     EXPECT_NE(missing[3].find("mission parameters"), std::string::npos);
     EXPECT_TRUE(database.CampaignParameters(1).empty());
     EXPECT_NE(missing[4].find("injected faults"), std::string::npos);
+    EXPECT_NE(missing[5].find("MPC's solve counts"), std::string::npos);
     const CampaignRecord campaign = database.ReadCampaign(1);
     EXPECT_EQ(campaign.mission_name, "pick_place");
     EXPECT_EQ(campaign.seed_first, 7u);
@@ -91,7 +92,7 @@ TEST(TrialDatabaseVersion1, IsMigratedInPlaceForWritingAndKeepsItsRows) {
   MakeVersion1File(path);
   {
     TrialDatabase database(path);
-    EXPECT_EQ(database.schema_version(), 2);
+    EXPECT_EQ(database.schema_version(), kTrialDatabaseSchemaVersion);
     EXPECT_TRUE(database.MissingFeatures().empty());
     const CampaignRecord old = database.ReadCampaign(1);
     EXPECT_FALSE(old.content_recorded) << "a migrated campaign did not record its inputs";
@@ -107,8 +108,8 @@ TEST(TrialDatabaseVersion1, IsMigratedInPlaceForWritingAndKeepsItsRows) {
     database.WriteTrial(id, 0, 0, result);
     EXPECT_EQ(database.ReadSamples(id, 0), result.samples);
   }
-  EXPECT_EQ(Sql(path, "PRAGMA user_version"), "2\n");
-  EXPECT_EQ(Sql(path, "SELECT value FROM meta WHERE key = 'schema_version'"), "2\n");
+  EXPECT_EQ(Sql(path, "PRAGMA user_version"), "3\n");
+  EXPECT_EQ(Sql(path, "SELECT value FROM meta WHERE key = 'schema_version'"), "3\n");
   EXPECT_EQ(Sql(path, "PRAGMA integrity_check"), "ok\n");
 
   // The migrated file has exactly the tables, columns and views of a new one.

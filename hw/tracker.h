@@ -8,6 +8,9 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <limits>
+#include <map>
+#include <string_view>
 #include <vector>
 
 #include "hw/driver_status.h"
@@ -43,6 +46,42 @@ class Tracker {
   virtual TrackerOutput Output() const = 0;
   virtual DriverStatus Status() const = 0;
   virtual Eigen::Isometry3d CameraInBody() const = 0;
+};
+
+// The timeouts of a marker tracker's memory, s.
+struct MarkerMemoryConfig {
+  double frame_timeout_s = 0.5;  // no frame for longer: the output is invalid (kNotResponding)
+  double forget_after_s = 1.0;   // a marker not seen for longer drops out of the list
+};
+
+// What every marker tracker remembers between frames (hw/sim/ar_marker_tracker.h,
+// hw/camera/aruco_tracker.h, hw/mavlink/marker_targets.h), so that they share one health
+// semantics: each marker's last pose with the time it was seen, and the time of the last frame.
+// Output(now_s) is healthy while the last frame is at most frame_timeout_s old and lists the
+// markers seen at most forget_after_s ago with their ages (ascending id); Status(now_s) is
+// kNotResponding with `no_frames_reason` (static text) past frame_timeout_s. A hidden marker only
+// ages. Times are seconds on the caller's clock.
+class MarkerMemory {
+ public:
+  MarkerMemory(MarkerMemoryConfig config, std::string_view no_frames_reason);
+
+  // A frame arrived at `time_s` (with or without markers in it).
+  void OnFrame(double time_s) { last_frame_s_ = time_s; }
+  // Marker `id` was seen at `pose_in_camera` (optical frame) at `time_s`.
+  void Saw(int id, const Eigen::Isometry3d& pose_in_camera, double time_s);
+
+  TrackerOutput Output(double now_s) const;
+  DriverStatus Status(double now_s) const;
+
+ private:
+  struct Seen {
+    Eigen::Isometry3d pose_in_camera;
+    double time_s;
+  };
+  MarkerMemoryConfig config_;
+  std::string_view no_frames_reason_;
+  std::map<int, Seen> last_seen_;
+  double last_frame_s_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace sortie::hw

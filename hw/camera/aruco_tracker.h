@@ -1,6 +1,6 @@
 // The AR-marker tracker on a real camera (hw/tracker.h): frames from a FrameSource, markers from
-// an ArucoDetector, with the health semantics of the simulated tracker (hw/sim/ar_marker_tracker.h)
-// so that missions behave alike:
+// an ArucoDetector, with the health semantics of the simulated tracker (hw::MarkerMemory in
+// hw/tracker.h, as hw/sim/ar_marker_tracker.h) so that missions behave alike:
 // - the output is healthy while decodable frames arrive (the last within frame_timeout_s); a
 //   camera that stops, or delivers empty frames, turns it unhealthy (Status kNotResponding);
 // - a marker keeps its last pose and ages while it is hidden (occluded, out of view, or its pose
@@ -9,8 +9,6 @@
 // Times are seconds on the caller's clock (the frame's capture time as the caller knows it).
 #pragma once
 
-#include <limits>
-#include <map>
 #include <memory>
 
 #include "hw/camera/aruco_detector.h"
@@ -43,14 +41,9 @@ class ArucoTracker final : public Tracker {
   const ArucoDetector& detector() const { return detector_; }
 
  private:
-  struct Seen {
-    Eigen::Isometry3d pose_in_camera;
-    double time_s;
-  };
   ArucoTrackerConfig config_;
   ArucoDetector detector_;
-  std::map<int, Seen> last_seen_;
-  double last_frame_s_ = -std::numeric_limits<double>::infinity();
+  MarkerMemory memory_;
   double now_s_ = 0.0;
   cv::Mat frame_;
 };

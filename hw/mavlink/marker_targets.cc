@@ -67,12 +67,15 @@ std::optional<Eigen::Isometry3d> MarkerInBodyFromLandingTarget(const LandingTarg
   return in_body;
 }
 
-LandingTargetTracker::LandingTargetTracker(LandingTargetTrackerConfig config) : config_(config) {}
+LandingTargetTracker::LandingTargetTracker(LandingTargetTrackerConfig config)
+    : config_(config),
+      memory_({.frame_timeout_s = config.frame_timeout_s, .forget_after_s = config.forget_after_s},
+              "no LANDING_TARGET (camera frames) within timeout") {}
 
 void LandingTargetTracker::OnLandingTarget(const LandingTarget& target, double receive_time_s) {
   ++messages_;
   now_s_ = std::max(now_s_, receive_time_s);
-  last_frame_s_ = receive_time_s;
+  memory_.OnFrame(receive_time_s);
   if (target.position_valid == 0) return;  // a frame with nothing in it
   const auto in_body = MarkerInBodyFromLandingTarget(target);
   if (!in_body) {
@@ -80,28 +83,11 @@ void LandingTargetTracker::OnLandingTarget(const LandingTarget& target, double r
     return;
   }
   ++sightings_;
-  last_seen_[target.target_num] = Seen{config_.camera_in_body.inverse() * *in_body, receive_time_s};
+  memory_.Saw(target.target_num, config_.camera_in_body.inverse() * *in_body, receive_time_s);
 }
 
-TrackerOutput LandingTargetTracker::Output() const {
-  TrackerOutput output;
-  output.time_s = now_s_;
-  output.healthy = now_s_ - last_frame_s_ <= config_.frame_timeout_s;
-  for (const auto& [id, seen] : last_seen_) {
-    const double age = now_s_ - seen.time_s;
-    if (age <= config_.forget_after_s) output.markers.push_back({id, seen.pose_in_camera, age});
-  }
-  return output;
-}
+TrackerOutput LandingTargetTracker::Output() const { return memory_.Output(now_s_); }
 
-DriverStatus LandingTargetTracker::Status() const {
-  DriverStatus status;
-  status.last_update_s = last_frame_s_;
-  if (now_s_ - last_frame_s_ > config_.frame_timeout_s) {
-    status.health = DriverHealth::kNotResponding;
-    status.reason = "no LANDING_TARGET (camera frames) within timeout";
-  }
-  return status;
-}
+DriverStatus LandingTargetTracker::Status() const { return memory_.Status(now_s_); }
 
 }  // namespace sortie::hw::mavlink

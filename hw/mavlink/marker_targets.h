@@ -17,8 +17,6 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <limits>
-#include <map>
 #include <optional>
 
 #include "hw/mavlink/messages.h"
@@ -47,8 +45,8 @@ struct LandingTargetTrackerConfig {
 };
 
 // hw::Tracker over LANDING_TARGET messages, with the health semantics of the other trackers
-// (hw/sim/ar_marker_tracker.h, hw/camera/aruco_tracker.h): healthy while frames arrive, a hidden
-// marker ages and drops out after forget_after_s. Times are the receiver's clock (arrival), s:
+// (hw::MarkerMemory, hw/tracker.h): healthy while frames arrive, a hidden marker ages and drops
+// out after forget_after_s. Times are the receiver's clock (arrival), s:
 // the vehicle's capture clock is not sortie's.
 class LandingTargetTracker final : public Tracker {
  public:
@@ -67,13 +65,8 @@ class LandingTargetTracker final : public Tracker {
   std::uint64_t dropped() const { return dropped_; }  // valid-flagged but malformed
 
  private:
-  struct Seen {
-    Eigen::Isometry3d pose_in_camera;
-    double time_s;
-  };
   LandingTargetTrackerConfig config_;
-  std::map<int, Seen> last_seen_;
-  double last_frame_s_ = -std::numeric_limits<double>::infinity();
+  MarkerMemory memory_;
   double now_s_ = 0.0;
   std::uint64_t messages_ = 0;
   std::uint64_t sightings_ = 0;

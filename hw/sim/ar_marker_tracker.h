@@ -5,8 +5,6 @@
 // Times in s on the caller's clock; poses in the camera optical frame (hw/tracker.h).
 #pragma once
 
-#include <limits>
-#include <map>
 #include <vector>
 
 #include "hw/driver_status.h"
@@ -15,10 +13,7 @@
 
 namespace sortie::hw::sim {
 
-struct ArMarkerTrackerConfig {
-  double frame_timeout_s = 0.5;
-  double forget_after_s = 1.0;
-};
+using ArMarkerTrackerConfig = MarkerMemoryConfig;
 
 class ArMarkerTracker {
  public:
@@ -29,13 +24,7 @@ class ArMarkerTracker {
   DriverStatus Status(double now_s) const;
 
  private:
-  struct Seen {
-    Eigen::Isometry3d pose_in_camera;
-    double time_s;
-  };
-  ArMarkerTrackerConfig config_;
-  std::map<int, Seen> last_seen_;
-  double last_frame_s_ = -std::numeric_limits<double>::infinity();
+  MarkerMemory memory_;
 };
 
 }  // namespace sortie::hw::sim

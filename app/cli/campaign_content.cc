@@ -8,7 +8,6 @@
 #include <charconv>
 #include <fstream>
 #include <ostream>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -22,20 +21,6 @@
 namespace sortie::app {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-std::optional<std::string> ReadWhole(const std::string& path) {
-  std::error_code error;
-  if (!fs::is_regular_file(path, error)) return std::nullopt;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream text;
-  text << in.rdbuf();
-  return std::move(text).str();
-}
-
-}  // namespace
 
 std::string Canonical(const std::string& path) {
   std::error_code error;
@@ -58,7 +43,7 @@ bool CollectCampaignFiles(const LoadedRun& loaded, const std::string& mission_pa
   files->clear();
   const auto add = [&](const std::string& role, const std::string& path,
                        const std::optional<std::string>& known_text) {
-    std::optional<std::string> text = known_text ? known_text : ReadWhole(path);
+    std::optional<std::string> text = known_text ? known_text : ReadWholeFile(path);
     if (!text) {
       *error = path + ": cannot read it again to record it in the campaign";
       return false;
@@ -231,7 +216,7 @@ std::vector<std::string> ChangedCampaignFiles(const std::vector<CampaignFile>& r
   std::vector<std::string> changes;
   for (const CampaignFile& file : recorded) {
     const std::string then = file.sha256.empty() ? Sha256Hex(file.content) : file.sha256;
-    const std::optional<std::string> text = ReadWhole(file.path);
+    const std::optional<std::string> text = ReadWholeFile(file.path);
     if (!text) {
       changes.push_back(std::string(RoleName(file.role)) + " " + file.path +
                         " cannot be read now (SHA-256 " + ShortHash(then) +
@@ -250,21 +235,25 @@ std::vector<std::string> CampaignFileListDifferences(const std::vector<CampaignF
   const auto same = [](const CampaignFile& a, const CampaignFile& b) {
     return a.role == b.role && a.path == b.path && a.content == b.content;
   };
+  // Each file of one list that the other has not got alike, named by the way it differs.
+  struct Direction {
+    const std::vector<CampaignFile>& files;
+    const std::vector<CampaignFile>& other;
+    const char* reads;
+    const char* campaign;
+  };
+  const Direction directions[] = {
+      {now, recorded, "now also reads ", "), which the campaign did not"},
+      {recorded, now, "no longer reads ", "), which the campaign did"}};
   std::vector<std::string> differences;
-  for (const CampaignFile& file : now) {
-    if (std::none_of(recorded.begin(), recorded.end(),
-                     [&](const CampaignFile& r) { return same(r, file); })) {
-      differences.push_back("now also reads " + std::string(RoleName(file.role)) + " " + file.path +
-                            " (SHA-256 " + ShortHash(Sha256Hex(file.content)) +
-                            "), which the campaign did not");
-    }
-  }
-  for (const CampaignFile& file : recorded) {
-    if (std::none_of(now.begin(), now.end(),
-                     [&](const CampaignFile& n) { return same(file, n); })) {
-      differences.push_back("no longer reads " + std::string(RoleName(file.role)) + " " +
-                            file.path + " (SHA-256 " + ShortHash(Sha256Hex(file.content)) +
-                            "), which the campaign did");
+  for (const Direction& direction : directions) {
+    for (const CampaignFile& file : direction.files) {
+      if (std::none_of(direction.other.begin(), direction.other.end(),
+                       [&](const CampaignFile& other) { return same(other, file); })) {
+        differences.push_back(direction.reads + std::string(RoleName(file.role)) + " " + file.path +
+                              " (SHA-256 " + ShortHash(Sha256Hex(file.content)) +
+                              direction.campaign);
+      }
     }
   }
   return differences;
@@ -429,15 +418,23 @@ bool ResumedSettingsAgree(const ResumedCampaign& campaign, const TrialSetup& set
                       ShortHash(std::string(SortieSourceHash())) +
                       " (other code may give other results)");
   }
-  for (const std::string& difference :
-       JsonDifferences(record.parameters, RunParametersJson(setup, /*monitored=*/false))) {
-    reasons.push_back("its run parameters differ: " + difference);
-  }
-  // Empty: a campaign of a sortie that did not record it yet (the source hash above covers it).
-  if (!record.controller_config.empty()) {
-    for (const std::string& difference :
-         JsonDifferences(record.controller_config, ControllerConfigJson(setup.robot))) {
-      reasons.push_back("its controller configuration differs: " + difference);
+  // The settings recorded as JSON, compared key by key. An empty controller configuration: a
+  // campaign of a sortie that did not record it yet (the source hash above covers it).
+  struct RecordedJson {
+    const std::string& recorded;
+    std::string now;
+    const char* differ;
+    bool recorded_by_every_version;
+  };
+  const RecordedJson settings[] = {
+      {record.parameters, RunParametersJson(setup, /*monitored=*/false),
+       "its run parameters differ: ", true},
+      {record.controller_config, ControllerConfigJson(setup.robot),
+       "its controller configuration differs: ", false}};
+  for (const RecordedJson& setting : settings) {
+    if (setting.recorded.empty() && !setting.recorded_by_every_version) continue;
+    for (const std::string& difference : JsonDifferences(setting.recorded, setting.now)) {
+      reasons.push_back(setting.differ + difference);
     }
   }
   if (reasons.empty()) return true;

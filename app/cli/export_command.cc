@@ -4,6 +4,7 @@
 #include <fstream>
 #include <ostream>
 
+#include "app/cli/campaign_option.h"
 #include "app/cli/command_options.h"
 #include "app/cli/trial_export.h"
 #include "app/trials/trial_database.h"
@@ -42,13 +43,10 @@ int ExportCommand(const CommandContext& context) {
     TrialDatabase::Options read_only;
     read_only.mode = TrialDatabase::Mode::kReadOnly;
     const TrialDatabase database(db_path, read_only);
-    const std::int64_t campaign_id = values.count("campaign")
-                                         ? values["campaign"].as<std::int64_t>()
-                                         : database.LatestCampaign().value_or(0);
-    if (campaign_id == 0) {
-      context.err << "sortie export: " << db_path << ": no campaign\n";
-      return kExitUsage;
-    }
+    const std::optional<std::int64_t> campaign =
+        CampaignToRead(database, values, "export", context.err);
+    if (!campaign) return kExitUsage;
+    const std::int64_t campaign_id = *campaign;
     const TrialExport result = ExportTrialMcap(database, campaign_id, values["trial"].as<int>());
     if (result.mcap.empty()) {
       context.err << "sortie export: " << result.error << "\n";

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <ostream>
 
+#include "app/cli/campaign_option.h"
 #include "app/cli/command_options.h"
 #include "app/stats/svg_plot.h"
 #include "app/trials/trial_database.h"
@@ -76,13 +77,10 @@ int PlotCommand(const CommandContext& context) {
     TrialDatabase::Options read_only;
     read_only.mode = TrialDatabase::Mode::kReadOnly;
     const TrialDatabase database(db_path, read_only);
-    const std::int64_t campaign_id = values.count("campaign")
-                                         ? values["campaign"].as<std::int64_t>()
-                                         : database.LatestCampaign().value_or(0);
-    if (campaign_id == 0) {
-      context.err << "sortie plot: " << db_path << ": no campaign\n";
-      return kExitUsage;
-    }
+    const std::optional<std::int64_t> campaign =
+        CampaignToRead(database, values, "plot", context.err);
+    if (!campaign) return kExitUsage;
+    const std::int64_t campaign_id = *campaign;
     const auto stored = database.ReadTrial(campaign_id, trial_index);
     if (!stored) {
       context.err << "sortie plot: campaign " << campaign_id << " has no trial " << trial_index

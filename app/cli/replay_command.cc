@@ -4,6 +4,7 @@
 #include <charconv>
 #include <ostream>
 
+#include "app/cli/campaign_option.h"
 #include "app/cli/command_options.h"
 #include "app/cli/console_watcher.h"
 #include "app/cli/trial_replay.h"
@@ -67,13 +68,10 @@ int ReplayCommand(const CommandContext& context) {
       context.err << "sortie replay: " << db_path << " (schema " << database.schema_version()
                   << ") lacks " << missing << "\n";
     }
-    const std::int64_t campaign_id = values.count("campaign")
-                                         ? values["campaign"].as<std::int64_t>()
-                                         : database.LatestCampaign().value_or(0);
-    if (campaign_id == 0) {
-      context.err << "sortie replay: " << db_path << ": no campaign\n";
-      return kExitUsage;
-    }
+    const std::optional<std::int64_t> campaign =
+        CampaignToRead(database, values, "replay", context.err);
+    if (!campaign) return kExitUsage;
+    const std::int64_t campaign_id = *campaign;
     std::vector<int> trials;
     if (values.count("all")) {
       trials = database.FinishedTrials(campaign_id);

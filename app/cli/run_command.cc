@@ -283,12 +283,7 @@ int RunCommand(const CommandContext& context) {
                          context);
   }
 
-  TrialSetup setup;
-  setup.model = &*loaded.check.result.model;
-  setup.vocabulary = &*loaded.check.vocabulary;
-  setup.world = loaded.world;
-  setup.octree = loaded.octree;
-  setup.faults = loaded.faults;
+  TrialSetup setup = TrialSetupOf(loaded);
   setup.engine = *engine;
   setup.robot.tracking_controller = controller.value_or(TrackingController::kAcceleration);
   setup.max_sim_time = resumed ? resumed->record.max_time : values["max-time"].as<double>();

@@ -19,9 +19,7 @@ namespace sortie::app {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::optional<std::string> ReadFile(const std::string& path) {
+std::optional<std::string> ReadWholeFile(const std::string& path) {
   std::error_code error;
   if (!fs::is_regular_file(path, error)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
@@ -30,6 +28,18 @@ std::optional<std::string> ReadFile(const std::string& path) {
   text << in.rdbuf();
   return std::move(text).str();
 }
+
+TrialSetup TrialSetupOf(const LoadedRun& loaded) {
+  TrialSetup setup;
+  setup.model = &*loaded.check.result.model;
+  setup.vocabulary = &*loaded.check.vocabulary;
+  setup.world = loaded.world;
+  setup.octree = loaded.octree;
+  setup.faults = loaded.faults;
+  return setup;
+}
+
+namespace {
 
 fs::path ExecutableFolder() {
   std::error_code error;
@@ -60,7 +70,7 @@ std::string ShippedPath(const std::string& relative) {
 bool LoadRun(const std::string& mission_path, const std::string& world_override,
              const std::string& faults_path, std::ostream& err, LoadedRun* loaded,
              const dsl::CheckOptions& check_options) {
-  const auto text = ReadFile(mission_path);
+  const auto text = ReadWholeFile(mission_path);
   if (!text) {
     err << "sortie run: " << mission_path << ": cannot read the mission file\n";
     loaded->exit_code = kExitUsage;
@@ -99,7 +109,7 @@ bool LoadRun(const std::string& mission_path, const std::string& world_override,
   }
 
   if (!faults_path.empty()) {
-    const auto faults_text = ReadFile(faults_path);
+    const auto faults_text = ReadWholeFile(faults_path);
     if (!faults_text) {
       err << "sortie run: " << faults_path << ": cannot read the fault scenario\n";
       loaded->exit_code = kExitUsage;
@@ -119,7 +129,7 @@ bool LoadRun(const std::string& mission_path, const std::string& world_override,
 }
 
 std::optional<dsl::EventScript> LoadEventScript(const std::string& path, std::string* error) {
-  const auto text = ReadFile(path);
+  const auto text = ReadWholeFile(path);
   if (!text) {
     *error = path + ": cannot read the event script";
     return std::nullopt;

@@ -15,6 +15,7 @@
 #include "app/behaviours/robot_vocabulary.h"
 #include "app/cli/commands.h"
 #include "app/trials/trial_database.h"
+#include "app/trials/trial_runner.h"
 #include "dsl/event_script.h"
 #include "dsl/mission_model.h"
 #include "dsl/trace.h"
@@ -31,6 +32,9 @@ namespace sortie::app {
 // beside the executable's parent folder (build/sortie -> ./missions), then the working folder.
 // Returns the first that exists, else `relative` unchanged.
 std::string ShippedPath(const std::string& relative);
+
+// The whole text of the regular file `path`; nullopt when it is not one or cannot be opened.
+std::optional<std::string> ReadWholeFile(const std::string& path);
 
 struct LoadedRun {
   RobotMissionCheck check;
@@ -50,6 +54,10 @@ struct LoadedRun {
 bool LoadRun(const std::string& mission_path, const std::string& world_override,
              const std::string& faults_path, std::ostream& err, LoadedRun* loaded,
              const dsl::CheckOptions& check_options = {});
+
+// A trial of the loaded mission in its world, with its OctoMap and fault scenario; the engine,
+// the operator and the limits are the caller's (TrialSetup's defaults until set).
+TrialSetup TrialSetupOf(const LoadedRun& loaded);
 
 // `sortie run --hardware FILE` after the mission and world loaded: the pre-flight checks, then
 // the trial on the wall clock, logged to --db as a hardware trial (app/cli/run_hardware.cc).

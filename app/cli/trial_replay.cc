@@ -182,12 +182,7 @@ ReplayReport ReplayStoredTrial(const TrialDatabase& database, std::int64_t campa
       return report;
     }
   }
-  TrialSetup setup;
-  setup.model = &*loaded.check.result.model;
-  setup.vocabulary = &*loaded.check.vocabulary;
-  setup.world = loaded.world;
-  setup.octree = loaded.octree;
-  setup.faults = loaded.faults;
+  TrialSetup setup = TrialSetupOf(loaded);
   setup.engine = *engine;
   setup.max_sim_time = campaign.max_time;
   setup.safe_wait_limit = parameters.value("safe_wait_limit", setup.safe_wait_limit);

@@ -15,22 +15,6 @@ namespace sortie::app {
 
 namespace {
 
-// A guard expression over the behaviours, evaluated now with no event arguments.
-bool Holds(const dsl::Guard& guard, dsl::BehaviourHost& host, int node) {
-  const dsl::GuardNode& n = guard.nodes[node];
-  switch (n.kind) {
-    case dsl::GuardNode::Kind::kCall:
-      return host.EvaluateGuard(guard.calls[n.call], {});
-    case dsl::GuardNode::Kind::kNot:
-      return !Holds(guard, host, n.left);
-    case dsl::GuardNode::Kind::kAnd:
-      return Holds(guard, host, n.left) && Holds(guard, host, n.right);
-    case dsl::GuardNode::Kind::kOr:
-      return Holds(guard, host, n.left) || Holds(guard, host, n.right);
-  }
-  return false;
-}
-
 dsl::TraceRecord Note(double time, std::string what, std::string detail) {
   dsl::TraceRecord record;
   record.kind = dsl::TraceRecord::Kind::kNote;
@@ -282,10 +266,7 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
   // their slots).
   MissionVerdict(
       model, ending,
-      [&library](const dsl::Guard& condition) {
-        return condition.nodes.empty() ||
-               Holds(condition, library, static_cast<int>(condition.nodes.size()) - 1);
-      },
+      [&library](const dsl::BehaviourCall& call) { return library.EvaluateGuard(call, {}); },
       &result);
   if (outcome.overridden) {
     result.outcome = TrialOutcome::kFailure;

@@ -12,6 +12,7 @@
 #include <utility>
 #include <variant>
 
+#include "app/trials/sqlite_uri.h"
 #include "app/trials/trial_database.h"
 
 namespace sortie::app {
@@ -36,19 +37,7 @@ constexpr const char* kClaimTable = "campaign_runs";
 [[noreturn]] void Fail(const std::string& message) { throw CampaignMergeError(message); }
 
 std::string FileUri(const std::filesystem::path& path, const char* query) {
-  const std::string absolute = std::filesystem::absolute(path).string();
-  std::string uri = "file:";
-  for (const char c : absolute) {
-    if (c == '?' || c == '#' || c == '%' || c == ' ') {
-      static constexpr char kHex[] = "0123456789ABCDEF";
-      uri += '%';
-      uri += kHex[(static_cast<unsigned char>(c) >> 4) & 0xf];
-      uri += kHex[static_cast<unsigned char>(c) & 0xf];
-    } else {
-      uri += c;
-    }
-  }
-  return uri + query;
+  return PercentEncodedFileUri(path) + query;
 }
 
 std::string Quoted(const std::string& identifier) {

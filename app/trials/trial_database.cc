@@ -23,6 +23,7 @@
 #include <utility>
 
 #include "app/trials/source_hash.h"
+#include "app/trials/sqlite_uri.h"
 #include "base/check.h"
 #include "dsl/diagnostics.h"
 #include "dsl/dimension_text.h"
@@ -423,22 +424,6 @@ class Statement {
   int last_error_ = SQLITE_OK;
 };
 
-std::string PercentEncodedFileUri(const std::filesystem::path& path) {
-  const std::string absolute = std::filesystem::absolute(path).string();
-  std::string uri = "file:";
-  for (const char c : absolute) {
-    if (c == '?' || c == '#' || c == '%' || c == ' ') {
-      static constexpr char kHex[] = "0123456789ABCDEF";
-      uri += '%';
-      uri += kHex[(static_cast<unsigned char>(c) >> 4) & 0xf];
-      uri += kHex[static_cast<unsigned char>(c) & 0xf];
-    } else {
-      uri += c;
-    }
-  }
-  return uri;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -656,7 +641,7 @@ struct TrialDatabase::Impl {
     Exec(("PRAGMA user_version = " + version).c_str(), "stamping the schema version");
   }
 
-  bool HasTable(const char* name) {
+  bool HasTable(const char* name) const {
     Statement statement(db, path_text,
                         "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = ?");
     statement.Bind(1, std::string_view(name));
@@ -718,47 +703,40 @@ struct TrialDatabase::Impl {
         "sample_count, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   }
 
-  // Issue 16: whether the database has the injected_faults table (a file created before it has
-  // not), and its insert, prepared on first use so that such a file still opens.
-  bool HasInjectedFaults() const {
-    Statement table(db, path_text,
-                    "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = "
-                    "'injected_faults'");
-    return table.Step() && table.Int(0) > 0;
-  }
-  Statement& InsertInjectedFault() {
-    if (!insert_injected_fault) {
-      if (!HasInjectedFaults()) {
-        throw TrialDatabaseError(Kind::kSqlite,
-                                 path_text +
-                                     ": has no injected_faults table (created by an older "
-                                     "sortie): log fault campaigns in a new database");
-      }
-      insert_injected_fault = std::make_unique<Statement>(
-          db, path_text,
-          "INSERT INTO injected_faults (campaign_id, trial_index, fault_index, fault, start_time, "
-          "detail, took_effect, effect_time, effect) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
-    }
-    return *insert_injected_fault;
+  // The insert `sql` into `table`, a table added to the schema after files of its version were
+  // written: prepared into `insert` on first use, so that a file without the table still opens;
+  // nullptr while the file has not got it.
+  Statement* LateInsert(std::unique_ptr<Statement>& insert, const char* table, const char* sql) {
+    if (!insert && HasTable(table)) insert = std::make_unique<Statement>(db, path_text, sql);
+    return insert.get();
   }
 
-  // Issue 16: whether the database has the picking_tracking table (a version-2 file made before
-  // it has not: its trials' picking-phase errors are not kept, and read back as none).
-  bool HasPickingTracking() const {
-    Statement table(db, path_text,
-                    "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = "
-                    "'picking_tracking'");
-    return table.Step() && table.Int(0) > 0;
-  }
-  Statement* InsertPickingTracking() {
-    if (!insert_picking_tracking && HasPickingTracking()) {
-      insert_picking_tracking = std::make_unique<Statement>(
-          db, path_text,
-          "INSERT INTO picking_tracking (campaign_id, trial_index, mae_x, mae_y, mae_z, mae_yaw, "
-          "mae_vx, mae_vy, mae_vz, rms_position, samples) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
-          "?8, ?9, ?10, ?11)");
+  // Issue 16: the injected_faults table (a file created before it has not got it: writing a fault
+  // campaign there is refused).
+  bool HasInjectedFaults() const { return HasTable("injected_faults"); }
+  Statement& InsertInjectedFault() {
+    Statement* insert = LateInsert(
+        insert_injected_fault, "injected_faults",
+        "INSERT INTO injected_faults (campaign_id, trial_index, fault_index, fault, start_time, "
+        "detail, took_effect, effect_time, effect) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+    if (insert == nullptr) {
+      throw TrialDatabaseError(Kind::kSqlite,
+                               path_text +
+                                   ": has no injected_faults table (created by an older "
+                                   "sortie): log fault campaigns in a new database");
     }
-    return insert_picking_tracking.get();
+    return *insert;
+  }
+
+  // Issue 16: the picking_tracking table (a version-2 file made before it has not got it: its
+  // trials' picking-phase errors are not kept, and read back as none).
+  bool HasPickingTracking() const { return HasTable("picking_tracking"); }
+  Statement* InsertPickingTracking() {
+    return LateInsert(
+        insert_picking_tracking, "picking_tracking",
+        "INSERT INTO picking_tracking (campaign_id, trial_index, mae_x, mae_y, mae_z, mae_yaw, "
+        "mae_vx, mae_vy, mae_vz, rms_position, samples) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+        "?8, ?9, ?10, ?11)");
   }
 
   // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.

@@ -16,27 +16,6 @@
 
 namespace sortie::app {
 
-namespace {
-
-// A guard expression evaluated now with no event arguments, each call answered by `call_holds`.
-template <typename CallHolds>
-bool Holds(const dsl::Guard& guard, const CallHolds& call_holds, int node) {
-  const dsl::GuardNode& n = guard.nodes[node];
-  switch (n.kind) {
-    case dsl::GuardNode::Kind::kCall:
-      return call_holds(guard.calls[n.call]);
-    case dsl::GuardNode::Kind::kNot:
-      return !Holds(guard, call_holds, n.left);
-    case dsl::GuardNode::Kind::kAnd:
-      return Holds(guard, call_holds, n.left) && Holds(guard, call_holds, n.right);
-    case dsl::GuardNode::Kind::kOr:
-      return Holds(guard, call_holds, n.left) || Holds(guard, call_holds, n.right);
-  }
-  return false;
-}
-
-}  // namespace
-
 TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   SORTIE_CHECK(setup.model != nullptr && setup.vocabulary != nullptr,
                "RunTrial: no mission model or vocabulary");
@@ -176,13 +155,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
     if (const std::optional<bool> observed = ObservedGuard(call, packages)) return *observed;
     return library.EvaluateGuard(call, {});
   };
-  MissionVerdict(
-      model, ending,
-      [&call_holds](const dsl::Guard& condition) {
-        return condition.nodes.empty() ||
-               Holds(condition, call_holds, static_cast<int>(condition.nodes.size()) - 1);
-      },
-      &result);
+  MissionVerdict(model, ending, call_holds, &result);
   // A failure the mission cannot name takes the cause diagnosed from what was observed.
   DiagnosisInputs inputs;
   inputs.trace = &trace.records();

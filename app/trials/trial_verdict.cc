@@ -17,6 +17,28 @@ std::string StateName(const dsl::MissionModel& model, int state) {
                                                                      : "?";
 }
 
+// The guard expression's node `node`, each call answered by `call_holds`.
+bool Holds(const dsl::Guard& guard, const CallHolds& call_holds, int node) {
+  const dsl::GuardNode& n = guard.nodes[node];
+  switch (n.kind) {
+    case dsl::GuardNode::Kind::kCall:
+      return call_holds(guard.calls[n.call]);
+    case dsl::GuardNode::Kind::kNot:
+      return !Holds(guard, call_holds, n.left);
+    case dsl::GuardNode::Kind::kAnd:
+      return Holds(guard, call_holds, n.left) && Holds(guard, call_holds, n.right);
+    case dsl::GuardNode::Kind::kOr:
+      return Holds(guard, call_holds, n.left) || Holds(guard, call_holds, n.right);
+  }
+  return false;
+}
+
+// A `success when` condition: the root is the last node; an empty one holds.
+bool ConditionHolds(const dsl::Guard& condition, const CallHolds& call_holds) {
+  return condition.nodes.empty() ||
+         Holds(condition, call_holds, static_cast<int>(condition.nodes.size()) - 1);
+}
+
 }  // namespace
 
 bool MissionDeclaresOutcomes(const dsl::MissionModel& model) {
@@ -27,7 +49,7 @@ bool MissionDeclaresOutcomes(const dsl::MissionModel& model) {
 }
 
 void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
-                    const ConditionHolds& holds, TrialResult* result) {
+                    const CallHolds& call_holds, TrialResult* result) {
   const std::string state = StateName(model, ending.final_state);
   result->outcome = TrialOutcome::kFailure;
   if (ending.end == TrialEnd::kCrash) {
@@ -39,7 +61,7 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
       ending.end == TrialEnd::kFinal ? &model.states[ending.final_state].outcome : nullptr;
   if (outcome != nullptr && outcome->kind == dsl::Outcome::Kind::kSuccess) {
     for (const dsl::Guard& condition : model.success_conditions) {
-      if (!holds(condition)) {
+      if (!ConditionHolds(condition, call_holds)) {
         result->failure_mode = std::string(failure_mode::kSuccessConditionUnmet);
         result->failure_detail =
             "reached " + state + " but `success when " + condition.text + "` does not hold";

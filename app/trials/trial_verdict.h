@@ -39,12 +39,14 @@ struct TrialEnding {
 // Whether any final state of the mission declares an outcome (success or failure).
 bool MissionDeclaresOutcomes(const dsl::MissionModel& model);
 
-// Evaluates one `success when` condition now (a guard expression over the behaviours).
-using ConditionHolds = std::function<bool(const dsl::Guard& condition)>;
+// Answers one guard call of a `success when` condition now, with no event arguments.
+using CallHolds = std::function<bool(const dsl::BehaviourCall& call)>;
 
-// Fills outcome, failure_mode and failure_detail of `result` from the mission's declared outcome.
+// Fills outcome, failure_mode and failure_detail of `result` from the mission's declared outcome;
+// the `success when` conditions are evaluated left to right (not, and, or short-circuit as in the
+// engine), each call answered by `call_holds`.
 void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
-                    const ConditionHolds& holds, TrialResult* result);
+                    const CallHolds& call_holds, TrialResult* result);
 
 // The guards a trial's verdict answers from the world rather than from the behaviours:
 // `all_placed` — every package of the world rests in its destination slot; `some_placed` — at

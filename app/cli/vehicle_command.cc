@@ -244,7 +244,12 @@ int VehicleCommand(const CommandContext& context) {
     }
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
-    context.out << "sortie vehicle: stopped after " << clock.Now() << " s\n";
+    context.out << "sortie vehicle: stopped after " << clock.Now() << " s";
+    if (server.lag_skipped_s() > 0.0) {
+      context.out << " (the simulation fell behind the wall clock: " << server.lag_skipped_s()
+                  << " s skipped)";
+    }
+    context.out << "\n";
     context.out << "sortie vehicle: camera sent " << server.camera_frames_sent()
                 << " frames as LANDING_TARGET, " << server.marker_sightings_sent()
                 << " marker sightings\n";

@@ -90,6 +90,9 @@ HardwareRig::HardwareRig(const HardwareConfig& config,
     description << ", no camera";
   }
   description_ = description.str();
+  // The offboard setpoint stream on its own schedule: the servo bus's blocking transactions
+  // (and anything else slow in the trial's loop) run on the loop's thread and cannot delay it.
+  autopilot_->StartSetpointSender();
   drivers_.poll = [this](double now) {
     if (arm_) arm_->Poll(now);
     if (gripper_) gripper_->Poll(now);

@@ -56,7 +56,9 @@ class HardwareRig {
   // configured; with [camera] source = "mavlink" the tracker is a LandingTargetTracker fed by the
   // autopilot's link (the vehicle's vision companion). On failure (a port that cannot be opened, a
   // servo that does not answer or is the wrong model) error() says which device and why, and
-  // nothing was powered.
+  // nothing was powered. Once open, the autopilot streams its setpoints from its own sender thread
+  // (MavlinkAutopilot::StartSetpointSender), so `clock` must be safe to read from another thread
+  // (the SteadyClock of `sortie run --hardware` is).
   HardwareRig(const HardwareConfig& config,
               std::unique_ptr<hw::mavlink::MavlinkAutopilot> autopilot,
               const hw::mavlink::Clock& clock);

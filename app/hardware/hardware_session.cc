@@ -24,7 +24,9 @@ ConnectResult ConnectAutopilot(const HardwareConfig& config, const hw::mavlink::
   for (int i = 0; i < max_polls && clock.Now() - start <= config.connect_timeout_s; ++i) {
     autopilot->Poll();
     const bool position_ok = !config.arming.require_local_position || autopilot->Latest();
-    if (autopilot->HeartbeatSeen() && position_ok) {
+    // Ready: its heartbeat says it has finished starting (not MAV_STATE_BOOT), so it serves the
+    // commands that follow; a vehicle still starting answers none, or "temporarily rejected".
+    if (autopilot->VehicleReady() && position_ok) {
       result.autopilot = std::move(autopilot);
       return result;
     }
@@ -32,10 +34,13 @@ ConnectResult ConnectAutopilot(const HardwareConfig& config, const hw::mavlink::
   }
   std::ostringstream out;
   out << "autopilot " << config.autopilot_driver << ": "
-      << (autopilot->HeartbeatSeen() ? "no LOCAL_POSITION_NED (is the estimator running?)"
-                                     : "no heartbeat from the vehicle")
+      << (!autopilot->HeartbeatSeen() ? "no heartbeat from the vehicle"
+          : !autopilot->VehicleReady()
+              ? "the vehicle's heartbeat still says it is starting (MAV_STATE " +
+                    std::to_string(autopilot->vehicle_system_status()) + ")"
+              : "no LOCAL_POSITION_NED (is the estimator running?)")
       << " within " << config.connect_timeout_s << " s";
-  const auto& stats = autopilot->link().statistics().parser;
+  const auto stats = autopilot->link().statistics().parser;
   if (stats.signature_errors + stats.unsigned_rejected > 0) {
     out << " (" << stats.signature_errors + stats.unsigned_rejected
         << " frames failed signing: check signing_key_hex)";

@@ -18,8 +18,9 @@ struct ConnectResult {
   std::string error;  // "cannot bind udp 0.0.0.0:14540: ..." or "no heartbeat ... within 10 s"
 };
 
-// Opens config.endpoint and polls until the vehicle's heartbeat (and, when the arming checks
-// require it, a local position) arrives, for at most config.connect_timeout_s on `clock`. Between
+// Opens config.endpoint and polls until the vehicle's heartbeat says it is ready (system_status
+// past MAV_STATE_BOOT: MavlinkAutopilot::VehicleReady) and, when the arming checks require it, a
+// local position arrives, for at most config.connect_timeout_s on `clock`. Between
 // polls it waits on the transport (≤ 50 ms), so the wall time is bounded even if `clock` stalls.
 ConnectResult ConnectAutopilot(const HardwareConfig& config, const hw::mavlink::Clock& clock);
 

@@ -21,6 +21,7 @@ VehicleServer::VehicleServer(world::WorldDescription world, std::uint64_t seed,
   if (!address) throw std::runtime_error(error);
   auto transport = hw::mavlink::OpenTransport(*address, &error);
   if (!transport) throw std::runtime_error(error);
+  config.start_ready = false;  // BOOT until the first Step has caught up with the clock
   endpoint_ = std::make_unique<hw::mavlink::VehicleEndpoint>(std::move(transport), clock,
                                                              hardware_.autopilot(), config);
   endpoint_->misbehaviour().refuse_arming = behaviour_.refuse_arming;
@@ -55,13 +56,24 @@ void VehicleServer::SendCameraFrame() {
 
 void VehicleServer::Step() {
   const double now = clock_.Now();
-  const double target = now + time_offset_s_;
+  double target = now + time_offset_s_;
+  if (const double lag = target - hardware_.time(); lag > kMaxLagS) {
+    time_offset_s_ -= lag - kMaxLagS;
+    lag_skipped_s_ += lag - kMaxLagS;
+    target -= lag - kMaxLagS;
+  }
   const double step = hardware_.simulation().time_step();
+  double next_poll = now + kPollPeriodS;
   while (hardware_.time() + 0.5 * step <= target) {
     hardware_.Step();
     if (bridge_) bridge_->Step();
     SendCameraFrame();
+    if (clock_.Now() >= next_poll) {
+      endpoint_->Poll();
+      next_poll = clock_.Now() + kPollPeriodS;
+    }
   }
+  if (!endpoint_->ready()) endpoint_->SetReady();  // caught up: serve commands
   endpoint_->Poll();
 
   // The autopilot's health as its own monitors report it.

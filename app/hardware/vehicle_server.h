@@ -41,7 +41,14 @@ class VehicleServer {
                 hw::sim::SimHardwareConfig hardware_config = {},
                 const hw::sim::FaultScenario& faults = {}, VehicleBehaviour behaviour = {});
 
-  // Advances the simulation to the clock's time (whole world steps) and polls the endpoint. Each
+  // Start-up: the endpoint reports MAV_STATE_BOOT (commands temporarily rejected) until the first
+  // Step has brought the simulation to the clock's time; then it serves (STANDBY).
+  //
+  // Advances the simulation to the clock's time (whole world steps) and polls the endpoint, also
+  // between world steps whenever kPollPeriodS of wall time has passed, so a long catch-up never
+  // leaves commands unanswered. A simulation more than kMaxLagS behind the clock (a loaded
+  // machine) skips the excess: it runs slower than the wall clock rather than report ever older
+  // states (lag_skipped_s() counts the time skipped). Each
   // frame of the simulated camera (hw/sim/sim_tracker.h: the camera model's projected, noisy
   // markers, occlusion and camera faults included) goes out as it is taken, as LANDING_TARGET
   // messages (hw/mavlink/marker_targets.h): the vehicle's vision companion.
@@ -60,6 +67,9 @@ class VehicleServer {
 
   hw::mavlink::VehicleEndpoint& endpoint() { return *endpoint_; }
   hw::sim::SimHardware& hardware() { return hardware_; }
+  static constexpr double kPollPeriodS = 0.005;
+  static constexpr double kMaxLagS = 0.1;
+  double lag_skipped_s() const { return lag_skipped_s_; }
   // Camera frames sent as LANDING_TARGET, and the marker sightings in them.
   std::uint64_t camera_frames_sent() const { return camera_frames_sent_; }
   std::uint64_t marker_sightings_sent() const { return marker_sightings_sent_; }
@@ -80,6 +90,7 @@ class VehicleServer {
   double last_camera_frame_s_ = -1.0;   // simulation time of the last frame sent
   std::uint64_t camera_frames_sent_ = 0;
   std::uint64_t marker_sightings_sent_ = 0;
+  double lag_skipped_s_ = 0.0;
 };
 
 }  // namespace sortie::app

@@ -13,6 +13,7 @@ Link::Link(std::unique_ptr<Transport> transport, const Clock& clock, LinkConfig 
                            config_.signing_key.has_value() && !config_.accept_unsigned}) {}
 
 bool Link::SendAny(const AnyMessage& message) {
+  const std::lock_guard lock(send_mutex_);
   FrameHeader header;
   header.sequence = sequence_++;
   header.system_id = config_.system_id;
@@ -37,30 +38,42 @@ bool Link::SendAny(const AnyMessage& message) {
 }
 
 int Link::Poll(const std::function<void(const ReceivedMessage&)>& on_message) {
-  int count = 0;
-  std::array<std::uint8_t, 2048> chunk{};
-  for (;;) {
-    const std::size_t n = transport_->Receive(chunk);
-    if (n == 0) break;
-    parser_.Feed(std::span<const std::uint8_t>(chunk.data(), n), [&](const Frame& frame) {
-      std::optional<AnyMessage> message = DecodeMessage(frame);
-      if (!message) return;
-      if (last_peer_sequence_) {
-        const std::uint8_t expected = static_cast<std::uint8_t>(*last_peer_sequence_ + 1);
-        statistics_.sequence_gaps += static_cast<std::uint8_t>(frame.header.sequence - expected);
-      }
-      last_peer_sequence_ = frame.header.sequence;
-      ReceivedMessage received{frame.header, frame.version, frame.is_signed, std::move(*message)};
-      on_message(received);
-      ++count;
-    });
+  // Decoded under the receive lock, handed over without it: a handler may Send.
+  std::vector<ReceivedMessage> received;
+  {
+    const std::lock_guard lock(receive_mutex_);
+    std::array<std::uint8_t, 2048> chunk{};
+    for (;;) {
+      const std::size_t n = transport_->Receive(chunk);
+      if (n == 0) break;
+      parser_.Feed(std::span<const std::uint8_t>(chunk.data(), n), [&](const Frame& frame) {
+        std::optional<AnyMessage> message = DecodeMessage(frame);
+        if (!message) return;
+        if (last_peer_sequence_) {
+          const std::uint8_t expected = static_cast<std::uint8_t>(*last_peer_sequence_ + 1);
+          statistics_.sequence_gaps += static_cast<std::uint8_t>(frame.header.sequence - expected);
+        }
+        last_peer_sequence_ = frame.header.sequence;
+        received.push_back(
+            ReceivedMessage{frame.header, frame.version, frame.is_signed, std::move(*message)});
+      });
+    }
   }
-  return count;
+  for (const ReceivedMessage& message : received) on_message(message);
+  return static_cast<int>(received.size());
 }
 
-const LinkStatistics& Link::statistics() const {
-  statistics_.parser = parser_.statistics();
-  return statistics_;
+LinkStatistics Link::statistics() const {
+  LinkStatistics copy;
+  {
+    const std::lock_guard lock(receive_mutex_);
+    copy.parser = parser_.statistics();
+    copy.sequence_gaps = statistics_.sequence_gaps;
+  }
+  const std::lock_guard lock(send_mutex_);
+  copy.sent = statistics_.sent;
+  copy.send_failures = statistics_.send_failures;
+  return copy;
 }
 
 }  // namespace sortie::hw::mavlink

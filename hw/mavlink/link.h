@@ -1,10 +1,15 @@
 // One MAVLink link: a transport, the streaming parser, this side's identity and sequence
 // counter, and optional signing. Sends typed messages and hands received ones to a callback.
+//
+// Threads: Send may be called from any thread, concurrently with Poll and WaitReadable on the
+// owner's thread (the setpoint sender of hw/mavlink/mavlink_autopilot.h does). Poll and
+// WaitReadable belong to one thread at a time.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "hw/mavlink/clock.h"
@@ -54,7 +59,8 @@ class Link {
   // Blocks at most timeout_s for bytes (bounded waits in loops).
   bool WaitReadable(double timeout_s) { return transport_->WaitReadable(timeout_s); }
 
-  const LinkStatistics& statistics() const;
+  // A copy, consistent at the time of the call.
+  LinkStatistics statistics() const;
   Transport& transport() { return *transport_; }
   const LinkConfig& config() const { return config_; }
 
@@ -62,11 +68,13 @@ class Link {
   std::unique_ptr<Transport> transport_;
   const Clock& clock_;
   LinkConfig config_;
+  mutable std::mutex send_mutex_;     // sequence_, last_timestamp_, statistics_.sent/failures
+  mutable std::mutex receive_mutex_;  // parser_, last_peer_sequence_, statistics_.sequence_gaps
   FrameParser parser_;
   std::uint8_t sequence_ = 0;
   std::uint64_t last_timestamp_ = 0;
   std::optional<std::uint8_t> last_peer_sequence_;
-  mutable LinkStatistics statistics_;
+  LinkStatistics statistics_;
 };
 
 }  // namespace sortie::hw::mavlink

@@ -1,9 +1,11 @@
 #include "hw/mavlink/mavlink_autopilot.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 namespace sortie::hw::mavlink {
 namespace {
@@ -70,6 +72,80 @@ MavlinkAutopilot::MavlinkAutopilot(std::unique_ptr<Transport> transport, const C
   battery_.current_a = kNaN;
 }
 
+MavlinkAutopilot::~MavlinkAutopilot() { StopSetpointSender(); }
+
+// ---- The setpoint sender ------------------------------------------------------------------
+
+void MavlinkAutopilot::StartSetpointSender() {
+  if (sender_.joinable()) return;
+  {
+    const std::lock_guard lock(stream_mutex_);
+    sender_stop_ = false;
+  }
+  sender_ = std::thread([this] { SenderLoop(); });
+}
+
+void MavlinkAutopilot::StopSetpointSender() {
+  if (!sender_.joinable()) return;
+  {
+    const std::lock_guard lock(stream_mutex_);
+    sender_stop_ = true;
+  }
+  sender_wake_.notify_all();
+  sender_.join();
+}
+
+MavlinkAutopilot::StreamStatistics MavlinkAutopilot::stream_statistics() const {
+  const std::lock_guard lock(stream_mutex_);
+  return stream_statistics_;
+}
+
+void MavlinkAutopilot::SenderLoop() {
+  const double period = config_.setpoint_period_s;
+  std::unique_lock lock(stream_mutex_);
+  while (!sender_stop_) {
+    const double now = clock_.Now();
+    ++stream_statistics_.sender_wakeups;
+    double wait = period;
+    if (stream_.active) {
+      if (now - stream_.published_s > config_.stream_keepalive_s) {
+        ++stream_statistics_.stale_wakeups;  // the owner's loop is silent: let the vehicle decide
+      } else if (now - stream_.last_sent_s >= period) {
+        SendStreamLocked(now);
+        ++stream_statistics_.sent_by_sender;
+      }
+      wait = stream_.last_sent_s + period - now;
+    }
+    // Sleep until the next setpoint is due (at least 1 ms, at most one period).
+    wait = std::clamp(wait, 1e-3, period);
+    sender_wake_.wait_for(lock, std::chrono::duration<double>(wait),
+                          [this] { return sender_stop_; });
+  }
+}
+
+void MavlinkAutopilot::SendStreamLocked(double now) {
+  const auto time_boot_ms = static_cast<std::uint32_t>(std::max(0.0, now) * 1000.0);
+  stream_.last_sent_s = now;
+  if (stream_.expires && now > stream_.expires_s) {
+    SetPositionTargetLocalNed hold = stream_.fallback;
+    hold.time_boot_ms = time_boot_ms;
+    ++stream_statistics_.fallback_holds;
+    link_.Send(hold);
+    return;
+  }
+  std::visit(
+      [&](auto message) {
+        message.time_boot_ms = time_boot_ms;
+        link_.Send(message);
+      },
+      stream_.message);
+}
+
+void MavlinkAutopilot::StopStream() {
+  const std::lock_guard lock(stream_mutex_);
+  stream_.active = false;
+}
+
 // ---- Receiving ----------------------------------------------------------------------------
 
 void MavlinkAutopilot::Poll() {
@@ -97,10 +173,11 @@ void MavlinkAutopilot::Poll() {
     link_.Send(heartbeat);
     last_heartbeat_sent_s_ = now;
   }
-  if (!up) return;
-  ServiceCommands(now);
-  StepControl(now);
-  StreamSetpoint(now, false);
+  if (up) {
+    ServiceCommands(now);
+    StepControl(now);
+  }
+  StreamSetpoint(now, false);  // publishes (or stops) the stream for the sender, too
 }
 
 void MavlinkAutopilot::Handle(const ReceivedMessage& received) {
@@ -110,6 +187,7 @@ void MavlinkAutopilot::Handle(const ReceivedMessage& received) {
     if (target_system_ == 0) target_system_ = received.header.system_id;
     if (received.header.system_id != target_system_) return;
     last_heartbeat_s_ = now;
+    vehicle_system_status_ = heartbeat->system_status;
     armed_ = (heartbeat->base_mode & kModeFlagSafetyArmed) != 0;
     const VehicleMode mode = ModeFromCustomMode(config_.dialect, heartbeat->custom_mode);
     if (mode != vehicle_mode_ || heartbeat->custom_mode != custom_mode_) {
@@ -229,16 +307,26 @@ void MavlinkAutopilot::QueueSetMode(VehicleMode mode, Purpose purpose) {
 void MavlinkAutopilot::ServiceCommands(double now) {
   if (commands_.empty()) return;
   PendingCommand& front = commands_.front();
-  if (front.attempts > 0 && now - front.sent_s < config_.command_retry_s) return;
-  if (front.attempts >= config_.command_attempts) {
+  if (front.attempts > 0 && now - front.first_sent_s >= config_.command_ack_timeout_s) {
     const PendingCommand failed = front;
     commands_.pop_front();
-    CommandFinished(failed.purpose, false,
-                    CommandName(failed.command.command) + ": no COMMAND_ACK after " +
-                        std::to_string(failed.attempts) + " attempts");
+    std::ostringstream why;
+    why << CommandName(failed.command.command) << ": "
+        << (failed.last_result == 0xFF ? std::string("no COMMAND_ACK")
+                                       : "still " + ResultName(failed.last_result))
+        << " within " << config_.command_ack_timeout_s << " s (" << failed.attempts
+        << (failed.attempts == 1 ? " attempt)" : " attempts)");
+    CommandFinished(failed.purpose, false, why.str());
     return;
   }
-  front.command.confirmation = static_cast<std::uint8_t>(front.attempts);
+  if (front.attempts > 0 && (front.in_progress || now - front.sent_s < front.retry_s)) return;
+  if (front.attempts == 0) {
+    front.first_sent_s = now;
+    front.retry_s = config_.command_retry_s;
+  } else {
+    front.retry_s = std::min(2.0 * front.retry_s, config_.command_retry_max_s);
+  }
+  front.command.confirmation = static_cast<std::uint8_t>(std::min(front.attempts, 255));
   front.command.target_system = target_system_;
   link_.Send(front.command);
   front.sent_s = now;
@@ -249,12 +337,20 @@ void MavlinkAutopilot::HandleAck(const CommandAck& ack) {
   std::string text = CommandName(ack.command) + ": " + ResultName(ack.result);
   const bool accepted = ack.result == kResultAccepted;
   if (!accepted && !last_status_text_.empty()) text += " (\"" + last_status_text_ + "\")";
-  if (ack.result == kResultInProgress) {
+  const bool ours = !commands_.empty() && commands_.front().command.command == ack.command;
+  if (ack.result == kResultInProgress || ack.result == kResultTemporarilyRejected) {
+    // Not final: in progress waits (the bound restarts), temporarily rejected is retried.
     Record(LinkRecord::Kind::kCommandAck, false, text);
+    if (ours) {
+      PendingCommand& front = commands_.front();
+      front.last_result = ack.result;
+      front.in_progress = ack.result == kResultInProgress;
+      if (front.in_progress) front.first_sent_s = clock_.Now();
+    }
     return;
   }
   Record(LinkRecord::Kind::kCommandAck, !accepted, text);
-  if (commands_.empty() || commands_.front().command.command != ack.command) return;
+  if (!ours) return;
   const Purpose purpose = commands_.front().purpose;
   commands_.pop_front();
   CommandFinished(purpose, accepted, text);
@@ -358,6 +454,7 @@ void MavlinkAutopilot::StepControl(double now) {
         Record(LinkRecord::Kind::kControl, false, "landed");
         setpoint_ = SetpointKind::kNone;
         control_ = ControlState::kIdle;
+        StopStream();
       }
       break;
     default:
@@ -370,16 +467,30 @@ void MavlinkAutopilot::StreamSetpoint(double now, bool force) {
       control_ == ControlState::kStreaming || control_ == ControlState::kArming ||
       control_ == ControlState::kSwitchingMode || control_ == ControlState::kConfirmingMode ||
       control_ == ControlState::kGranted;
-  if (!streaming || setpoint_ == SetpointKind::kNone) return;
-  if (!force && now - last_setpoint_sent_s_ < config_.setpoint_period_s) return;
-  last_setpoint_sent_s_ = now;
+  if (!streaming || setpoint_ == SetpointKind::kNone) {
+    StopStream();
+    return;
+  }
+  // The message (time_boot_ms is set when it is sent), and the hold it becomes when an RPYT or
+  // velocity setpoint is not refreshed within command_timeout_s (StepControl's HoldHere).
   const FrameConvention& frames = config_.frames;
-  const auto time_boot_ms = static_cast<std::uint32_t>(std::max(0.0, now) * 1000.0);
+  std::variant<SetPositionTargetLocalNed, SetAttitudeTarget> message;
+  SetPositionTargetLocalNed hold;
+  hold.target_system = target_system_;
+  hold.target_component = config_.target_component;
+  hold.coordinate_frame = kFrameLocalNed;
+  {
+    const Eigen::Vector3d p = frames.NedFromWorld(vehicle_.position);
+    hold.x = static_cast<float>(p.x());
+    hold.y = static_cast<float>(p.y());
+    hold.z = static_cast<float>(p.z());
+    hold.yaw = static_cast<float>(frames.NedYawFromWorld(vehicle_.yaw()));
+    hold.type_mask = kIgnoreVelocity | kIgnoreAcceleration | kIgnoreYawRate;
+  }
   if (setpoint_ == SetpointKind::kRpyt) {
     // Roll and pitch from the command, yaw from the current estimate; the yaw rate as a body
     // rate (the Euler rate ψ̇ equals the body z rate in level flight).
     SetAttitudeTarget target;
-    target.time_boot_ms = time_boot_ms;
     const Eigen::Matrix3d attitude =
         controllers::RotationFromEuler(Eigen::Vector3d(rpyt_.roll, rpyt_.pitch, vehicle_.yaw()));
     const Eigen::Vector4f q = MavlinkQuaternionFromRotation(frames.NedFrdFromWorldFlu(attitude));
@@ -390,30 +501,39 @@ void MavlinkAutopilot::StreamSetpoint(double now, bool force) {
     target.type_mask = kIgnoreBodyRollRate | kIgnoreBodyPitchRate;
     target.target_system = target_system_;
     target.target_component = config_.target_component;
-    link_.Send(target);
-    return;
-  }
-  SetPositionTargetLocalNed target;
-  target.time_boot_ms = time_boot_ms;
-  target.target_system = target_system_;
-  target.target_component = config_.target_component;
-  target.coordinate_frame = kFrameLocalNed;
-  if (setpoint_ == SetpointKind::kVelocity) {
-    const Eigen::Vector3d v = frames.NedFromWorld(setpoint_velocity_);
-    target.vx = static_cast<float>(v.x());
-    target.vy = static_cast<float>(v.y());
-    target.vz = static_cast<float>(v.z());
-    target.yaw_rate = static_cast<float>(-setpoint_yaw_rate_);
-    target.type_mask = kIgnorePosition | kIgnoreAcceleration | kIgnoreYaw;
+    message = target;
   } else {
-    const Eigen::Vector3d p = frames.NedFromWorld(setpoint_position_);
-    target.x = static_cast<float>(p.x());
-    target.y = static_cast<float>(p.y());
-    target.z = static_cast<float>(p.z());
-    target.yaw = static_cast<float>(frames.NedYawFromWorld(setpoint_yaw_));
-    target.type_mask = kIgnoreVelocity | kIgnoreAcceleration | kIgnoreYawRate;
+    SetPositionTargetLocalNed target;
+    target.target_system = target_system_;
+    target.target_component = config_.target_component;
+    target.coordinate_frame = kFrameLocalNed;
+    if (setpoint_ == SetpointKind::kVelocity) {
+      const Eigen::Vector3d v = frames.NedFromWorld(setpoint_velocity_);
+      target.vx = static_cast<float>(v.x());
+      target.vy = static_cast<float>(v.y());
+      target.vz = static_cast<float>(v.z());
+      target.yaw_rate = static_cast<float>(-setpoint_yaw_rate_);
+      target.type_mask = kIgnorePosition | kIgnoreAcceleration | kIgnoreYaw;
+    } else {
+      const Eigen::Vector3d p = frames.NedFromWorld(setpoint_position_);
+      target.x = static_cast<float>(p.x());
+      target.y = static_cast<float>(p.y());
+      target.z = static_cast<float>(p.z());
+      target.yaw = static_cast<float>(frames.NedYawFromWorld(setpoint_yaw_));
+      target.type_mask = kIgnoreVelocity | kIgnoreAcceleration | kIgnoreYawRate;
+    }
+    message = target;
   }
-  link_.Send(target);
+  const std::lock_guard lock(stream_mutex_);
+  stream_.active = true;
+  stream_.message = message;
+  stream_.expires = setpoint_ == SetpointKind::kRpyt || setpoint_ == SetpointKind::kVelocity;
+  stream_.expires_s = setpoint_refreshed_s_ + config_.command_timeout_s;
+  stream_.fallback = hold;
+  stream_.published_s = now;
+  if (!force && now - stream_.last_sent_s < config_.setpoint_period_s) return;
+  SendStreamLocked(now);
+  ++stream_statistics_.sent_by_poll;
 }
 
 void MavlinkAutopilot::Refuse(const std::string& why) {
@@ -431,6 +551,7 @@ void MavlinkAutopilot::EndControl(ControlState state) {
   control_ = state;
   control_since_s_ = clock_.Now();
   setpoint_ = SetpointKind::kNone;
+  StopStream();
 }
 
 void MavlinkAutopilot::HoldHere() {
@@ -600,6 +721,7 @@ CommandResult MavlinkAutopilot::Land() {
   Queue(kCmdNavLand, Purpose::kLand);
   control_ = ControlState::kLanding;
   setpoint_ = SetpointKind::kNone;
+  StopStream();
   return CommandResult::kAccepted;
 }
 

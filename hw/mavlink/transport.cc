@@ -1,5 +1,6 @@
 #include "hw/mavlink/transport.h"
 
+#include <algorithm>
 #include <array>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
@@ -7,8 +8,12 @@
 #include <boost/asio/write.hpp>
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <deque>
+#include <mutex>
 #include <vector>
+
+#include <poll.h>
 
 namespace sortie::hw::mavlink {
 namespace asio = boost::asio;
@@ -19,6 +24,14 @@ bool ParseNumber(std::string_view text, unsigned long max, unsigned long* value)
   if (text.empty()) return false;
   const auto result = std::from_chars(text.data(), text.data() + text.size(), *value);
   return result.ec == std::errc() && result.ptr == text.data() + text.size() && *value <= max;
+}
+
+// Waits at most timeout_s for `fd` to become readable, touching no Asio object (so another
+// thread may send on the same socket meanwhile).
+void WaitFd(int fd, double timeout_s) {
+  pollfd entry{fd, POLLIN, 0};
+  const int ms = static_cast<int>(std::ceil(std::max(0.0, timeout_s) * 1000.0));
+  ::poll(&entry, 1, ms);
 }
 
 // Received bytes waiting for Receive(), bounded.
@@ -64,27 +77,26 @@ class UdpTransport final : public Transport {
   bool ok() const { return ok_; }
 
   bool Send(std::span<const std::uint8_t> bytes) override {
+    const std::lock_guard lock(mutex_);
     if (!remote_) return false;
     boost::system::error_code ec;
     socket_.send_to(asio::buffer(bytes.data(), bytes.size()), *remote_, 0, ec);
     return !ec;
   }
   std::size_t Receive(std::span<std::uint8_t> out) override {
+    const std::lock_guard lock(mutex_);
     io_.poll();
     io_.restart();
     return queue_.Pop(out);
   }
   bool WaitReadable(double timeout_s) override {
-    io_.poll();
-    io_.restart();
-    if (queue_.empty() && timeout_s > 0.0) {
-      io_.run_one_for(std::chrono::duration_cast<std::chrono::nanoseconds>(
-          std::chrono::duration<double>(timeout_s)));
-      io_.restart();
-    }
-    return !queue_.empty();
+    if (Drain() || timeout_s <= 0.0) return !Empty();
+    WaitFd(fd_, timeout_s);
+    Drain();
+    return !Empty();
   }
   std::string Describe() const override {
+    const std::lock_guard lock(mutex_);
     boost::system::error_code ec;
     const auto local = socket_.local_endpoint(ec);
     std::string text = "udp " + local.address().to_string() + ":" + std::to_string(local.port());
@@ -95,6 +107,7 @@ class UdpTransport final : public Transport {
     return text;
   }
   std::uint16_t LocalPort() const override {
+    const std::lock_guard lock(mutex_);
     boost::system::error_code ec;
     return socket_.local_endpoint(ec).port();
   }
@@ -112,8 +125,24 @@ class UdpTransport final : public Transport {
                                });
   }
 
+  // Runs the ready receive handlers; true when bytes are queued.
+  bool Drain() {
+    const std::lock_guard lock(mutex_);
+    io_.poll();
+    io_.restart();
+    return !queue_.empty();
+  }
+  bool Empty() const {
+    const std::lock_guard lock(mutex_);
+    return queue_.empty();
+  }
+
+  // Guards every Asio object and the queue: Send may come from another thread (the setpoint
+  // sender of hw/mavlink/mavlink_autopilot.h) than Receive and WaitReadable.
+  mutable std::mutex mutex_;
   asio::io_context io_;
   asio::ip::udp::socket socket_;
+  int fd_ = -1;
   std::optional<asio::ip::udp::endpoint> remote_;
   bool fixed_remote_ = remote_.has_value();
   asio::ip::udp::endpoint sender_;
@@ -144,24 +173,22 @@ class SerialTransport final : public Transport {
   bool ok() const { return ok_; }
 
   bool Send(std::span<const std::uint8_t> bytes) override {
+    const std::lock_guard lock(mutex_);
     boost::system::error_code ec;
     asio::write(port_, asio::buffer(bytes.data(), bytes.size()), ec);
     return !ec;
   }
   std::size_t Receive(std::span<std::uint8_t> out) override {
+    const std::lock_guard lock(mutex_);
     io_.poll();
     io_.restart();
     return queue_.Pop(out);
   }
   bool WaitReadable(double timeout_s) override {
-    io_.poll();
-    io_.restart();
-    if (queue_.empty() && timeout_s > 0.0) {
-      io_.run_one_for(std::chrono::duration_cast<std::chrono::nanoseconds>(
-          std::chrono::duration<double>(timeout_s)));
-      io_.restart();
-    }
-    return !queue_.empty();
+    if (Drain() || timeout_s <= 0.0) return !Empty();
+    WaitFd(fd_, timeout_s);
+    Drain();
+    return !Empty();
   }
   std::string Describe() const override { return "serial " + device_; }
   std::uint16_t LocalPort() const override { return 0; }
@@ -176,8 +203,21 @@ class SerialTransport final : public Transport {
                           });
   }
 
+  bool Drain() {
+    const std::lock_guard lock(mutex_);
+    io_.poll();
+    io_.restart();
+    return !queue_.empty();
+  }
+  bool Empty() const {
+    const std::lock_guard lock(mutex_);
+    return queue_.empty();
+  }
+
+  mutable std::mutex mutex_;  // as UdpTransport's
   asio::io_context io_;
   asio::serial_port port_;
+  int fd_ = -1;
   std::string device_;
   std::array<std::uint8_t, 512> chunk_{};
   ByteQueue queue_;

@@ -14,7 +14,8 @@ VehicleEndpoint::VehicleEndpoint(std::unique_ptr<Transport> transport, const Clo
       autopilot_(autopilot),
       config_(std::move(config)),
       link_(std::move(transport), clock, link_config),
-      start_s_(clock.Now()) {}
+      start_s_(clock.Now()),
+      ready_(config_.start_ready) {}
 
 void VehicleEndpoint::Poll() {
   link_.Poll([this](const ReceivedMessage& received) {
@@ -77,9 +78,12 @@ void VehicleEndpoint::Handle(const ReceivedMessage& received) {
     return;
   }
   if (const auto* command = std::get_if<CommandLong>(&received.message)) {
-    if (command->target_system == 0 || command->target_system == link_.config().system_id) {
-      HandleCommand(*command, received.header);
+    if (command->target_system != 0 && command->target_system != link_.config().system_id) return;
+    if (!ready_) {
+      Ack(*command, kResultTemporarilyRejected, received.header);  // still starting
+      return;
     }
+    HandleCommand(*command, received.header);
     return;
   }
   const auto* position = std::get_if<SetPositionTargetLocalNed>(&received.message);
@@ -87,6 +91,7 @@ void VehicleEndpoint::Handle(const ReceivedMessage& received) {
   if (!position && !attitude) return;
   const std::uint8_t target = position ? position->target_system : attitude->target_system;
   if (target != 0 && target != link_.config().system_id) return;
+  if (!ready_) return;
   if (!last_setpoint_s_ || now - *last_setpoint_s_ > config_.offboard_timeout_s) {
     stream_started_s_ = now;
     stream_count_ = 0;
@@ -280,7 +285,7 @@ void VehicleEndpoint::SendHeartbeat() {
   heartbeat.base_mode =
       static_cast<std::uint8_t>(kModeFlagCustomModeEnabled | (armed_ ? kModeFlagSafetyArmed : 0));
   heartbeat.custom_mode = CustomModeFor(config_.dialect, mode_);
-  heartbeat.system_status = armed_ ? kStateActive : kStateStandby;
+  heartbeat.system_status = !ready_ ? kStateBoot : armed_ ? kStateActive : kStateStandby;
   link_.Send(heartbeat);
 }
 

@@ -16,6 +16,11 @@
 // It can be told to misbehave for tests: drop the link, refuse arming, refuse the mode, and a
 // pilot's mode change (to POSCTL, or the dialect's manual mode) that leaves it hovering.
 //
+// Start-up as PX4's: with `start_ready` false the vehicle is starting until SetReady(): its
+// heartbeat says MAV_STATE_BOOT, every command is answered MAV_RESULT_TEMPORARILY_REJECTED
+// ("retrying later should work") and setpoints are ignored; telemetry flows. A computer waits for a
+// heartbeat past BOOT before commanding (MavlinkAutopilot::VehicleReady).
+//
 // Poll() receives and sends; the owner advances the backing autopilot (simulation steps).
 #pragma once
 
@@ -43,6 +48,7 @@ struct VehicleEndpointConfig {
   double thrust_scale = 1.0;         // as MavlinkAutopilotConfig: thrust = 100 * mavlink / scale
   double takeoff_threshold_m = 0.2;  // a setpoint this far above a landed vehicle is a take-off
   double battery_voltage_full_v = 16.8;
+  bool start_ready = true;  // false: MAV_STATE_BOOT until SetReady()
 };
 
 struct Misbehaviour {
@@ -66,6 +72,12 @@ class VehicleEndpoint {
   void Poll();
 
   Misbehaviour& misbehaviour() { return misbehaviour_; }
+  // Start-up is over: commands are served, and the next Poll sends a heartbeat saying STANDBY.
+  void SetReady() {
+    ready_ = true;
+    last_heartbeat_sent_s_ = -1e9;
+  }
+  bool ready() const { return ready_; }
   // The pilot flips the mode switch: manual mode, the autopilot's computer control released
   // (it hovers in place).
   void SimulatePilotModeChange();
@@ -112,6 +124,7 @@ class VehicleEndpoint {
   double last_status_sent_s_ = -1e9;
   bool takeoff_requested_ = false;
   double start_s_ = 0.0;
+  bool ready_ = true;
 };
 
 }  // namespace sortie::hw::mavlink

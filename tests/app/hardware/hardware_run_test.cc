@@ -137,26 +137,80 @@ class HardwareRunTest : public ::testing::Test {
     if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
   }
 
-  std::unique_ptr<Process> StartVehicle(std::vector<std::string> extra = {}) {
+  // One flight's set-up, the part every test repeats: the world the vehicle serves, the mission
+  // the run flies, the devices robot.toml adds, and each process's own options. The defaults fly
+  // the hop in the warehouse with the autopilot alone.
+  struct Flight {
+    std::string mission = "tests/app/hardware/data/hop.mission";  // under the source tree
+    std::string world{};  // under the source tree; "" the warehouse (the run reads the mission's)
+    bool servo_bus = false;  // [arm] and [gripper] on the pty the vehicle serves (--servo-bus)
+    bool camera = false;     // [camera] source = "mavlink": the vehicle's LANDING_TARGET frames
+    std::string max_time_s = "90";
+    std::string vehicle_duration_s = "120";
+    std::vector<std::string> vehicle_args{};
+    std::vector<std::string> run_args{};
+  };
+  struct Started {
+    std::unique_ptr<Process> vehicle;
+    std::unique_ptr<Process> run;
+  };
+  static std::string Source(const std::string& path) {
+    return std::string(SORTIE_SOURCE_DIR) + "/" + path;
+  }
+  fs::path ServoLink() const { return dir_ / "servo"; }
+
+  // The vehicle, then the run. The run is started at once: `sortie run` waits (bounded by
+  // connect_timeout_s) for the vehicle's heartbeat to say it is ready; only a servo bus is waited
+  // for here, since the run opens its pty before it flies.
+  Started Fly(const Flight& flight) {
+    Started started;
+    started.vehicle = StartVehicle(flight);
+    if (flight.servo_bus) {
+      EXPECT_TRUE(started.vehicle->WaitOutput("servo bus on /dev/", std::chrono::seconds(30)))
+          << started.vehicle->out() << started.vehicle->err();
+    }
+    started.run = StartRun(flight);
+    EXPECT_TRUE(started.vehicle->started() && started.run->started());
+    return started;
+  }
+  std::unique_ptr<Process> StartVehicle(const Flight& flight) {
     std::vector<std::string> args = {
         "vehicle",
         "--world",
-        std::string(SORTIE_SOURCE_DIR) + "/missions/worlds/warehouse.toml",
+        Source(flight.world.empty() ? "missions/worlds/warehouse.toml" : flight.world),
         "--endpoint",
         "udpout://127.0.0.1:" + std::to_string(port_),
         "--duration",
-        "120"};
-    args.insert(args.end(), extra.begin(), extra.end());
+        flight.vehicle_duration_s};
+    if (flight.servo_bus || flight.camera) {
+      std::ofstream robot(dir_ / "robot.toml", std::ios::app);
+      if (flight.servo_bus) {
+        robot << "[arm]\nport = \"" << ServoLink().string()
+              << "\"\nbaud_rate = 1000000\nresponse_timeout_ms = 200\n[gripper]\n";
+      }
+      if (flight.camera) robot << "[camera]\nsource = \"mavlink\"\n";
+    }
+    if (flight.servo_bus) {
+      for (const std::string& arg : {std::string("--servo-bus"), ServoLink().string(),
+                                     std::string("--arm-config"), (dir_ / "robot.toml").string()}) {
+        args.push_back(arg);
+      }
+    }
+    args.insert(args.end(), flight.vehicle_args.begin(), flight.vehicle_args.end());
     return std::make_unique<Process>(args, dir_ / "vehicle.out", dir_ / "vehicle.err");
   }
-  std::unique_ptr<Process> StartRun(std::vector<std::string> extra = {},
-                                    const std::string& max_time_s = "90") {
-    std::vector<std::string> args = {
-        "run",        std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/hop.mission",
-        "--hardware", (dir_ / "robot.toml").string(),
-        "--db",       (dir_ / "trials.db").string(),
-        "--max-time", max_time_s};
-    args.insert(args.end(), extra.begin(), extra.end());
+  std::unique_ptr<Process> StartRun(const Flight& flight) {
+    std::vector<std::string> args = {"run", Source(flight.mission)};
+    if (!flight.world.empty()) {
+      args.push_back("--world");
+      args.push_back(Source(flight.world));
+    }
+    for (const std::string& arg :
+         {std::string("--hardware"), (dir_ / "robot.toml").string(), std::string("--db"),
+          (dir_ / "trials.db").string(), std::string("--max-time"), flight.max_time_s}) {
+      args.push_back(arg);
+    }
+    args.insert(args.end(), flight.run_args.begin(), flight.run_args.end());
     return std::make_unique<Process>(args, dir_ / "run.out", dir_ / "run.err");
   }
   StoredTrial ReadTrial() const {
@@ -205,9 +259,7 @@ class HardwareRunTest : public ::testing::Test {
 };
 
 TEST_F(HardwareRunTest, FliesTheMissionThroughTheMavlinkDriverAndRecordsAHardwareTrial) {
-  auto vehicle = StartVehicle();
-  auto run = StartRun();
-  ASSERT_TRUE(vehicle->started() && run->started());
+  auto [vehicle, run] = Fly({});
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
   EXPECT_EQ(*code, 0) << run->out() << run->err();
@@ -230,8 +282,7 @@ TEST_F(HardwareRunTest, FliesTheMissionThroughTheMavlinkDriverAndRecordsAHardwar
 }
 
 TEST_F(HardwareRunTest, CtrlCInFlightAbortsThenLandsAndDisarmsAndTheTrialIsRecorded) {
-  auto vehicle = StartVehicle();
-  auto run = StartRun();
+  auto [vehicle, run] = Fly({});
   ASSERT_TRUE(run->WaitOutput("--> ReachingGoal", std::chrono::seconds(60)))
       << run->out() << run->err();
   run->Signal(SIGINT);
@@ -252,8 +303,7 @@ TEST_F(HardwareRunTest, CtrlCInFlightAbortsThenLandsAndDisarmsAndTheTrialIsRecor
 }
 
 TEST_F(HardwareRunTest, APilotsModeSwitchBecomesTheMissionsOverrideEventAndSortieLetsGo) {
-  auto vehicle = StartVehicle({"--pilot-override-after", "1.5"});
-  auto run = StartRun();
+  auto [vehicle, run] = Fly({.vehicle_args = {"--pilot-override-after", "1.5"}});
   ASSERT_TRUE(run->WaitOutput("--ManualOverride--> ManualControl", std::chrono::seconds(60)))
       << run->out() << run->err();
   run->Signal(SIGINT);
@@ -276,8 +326,7 @@ TEST_F(HardwareRunTest, APilotsModeSwitchBecomesTheMissionsOverrideEventAndSorti
 TEST_F(HardwareRunTest, AVehicleFaultReachesTheMissionThroughTelemetry) {
   std::ofstream(dir_ / "sag.toml") << "[scenario]\nname = \"sag\"\n[faults.battery_sag]\n"
                                       "window = [3.0, inf]\ndrop_percent = 85.0\n";
-  auto vehicle = StartVehicle({"--faults", (dir_ / "sag.toml").string()});
-  auto run = StartRun();
+  auto [vehicle, run] = Fly({.vehicle_args = {"--faults", (dir_ / "sag.toml").string()}});
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << run->out();
   const StoredTrial trial = ReadTrial();
@@ -290,7 +339,7 @@ TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeCo
   std::string text = ReadFile(dir_ / "robot.toml");
   text.replace(text.find("ManualOverride"), 14, "PilotHasIt");
   std::ofstream(dir_ / "robot.toml") << text;
-  auto run = StartRun();
+  auto run = StartRun({});
   const auto code = run->WaitExit(std::chrono::seconds(30));
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 2);
@@ -308,8 +357,7 @@ TEST_F(HardwareRunTest, AnOverrideEventTheMissionDoesNotDeclareIsRefusedBeforeCo
 // out on the ground and the mission ends in its declared failure; the trial is recorded as a
 // hardware trial.
 TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
-  auto vehicle = StartVehicle({"--refuse-arming"});
-  auto run = StartRun();
+  auto [vehicle, run] = Fly({.vehicle_args = {"--refuse-arming"}});
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
   const std::string refusal =
@@ -344,8 +392,7 @@ TEST_F(HardwareRunTest, ARefusedArmingIsRecordedWithItsReasonAndNothingFlies) {
 
 // Mode refused: sortie disarms the vehicle it armed on the ground; the refusal is recorded.
 TEST_F(HardwareRunTest, ARefusedOffboardModeIsRecordedAndSortieDisarmsWhatItArmed) {
-  auto vehicle = StartVehicle({"--refuse-mode"});
-  auto run = StartRun();
+  auto [vehicle, run] = Fly({.vehicle_args = {"--refuse-mode"}});
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
   const std::string refusal =
@@ -390,8 +437,7 @@ TEST_F(HardwareRunTest, ARefusedOffboardModeIsRecordedAndSortieDisarmsWhatItArme
 // data-link-loss failsafe and recorded as not confirmed landed; exit 1.
 TEST_F(HardwareRunTest, ALinkLostInFlightIsRecordedAndTheVehicleIsLeftToItsFailsafe) {
   constexpr double kCutAfter = 2.0;  // s after the first OFFBOARD
-  auto vehicle = StartVehicle({"--drop-link-after", "2"});
-  auto run = StartRun({}, "60");
+  auto [vehicle, run] = Fly({.max_time_s = "60", .vehicle_args = {"--drop-link-after", "2"}});
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
   EXPECT_EQ(*code, 1) << run->out() << run->err();
@@ -431,8 +477,8 @@ TEST_F(HardwareRunTest, ALinkLostInFlightIsRecordedAndTheVehicleIsLeftToItsFails
 // Takeoff comes from a console client (the run has no operator script) with the printed token.
 TEST_F(HardwareRunTest, TheConsoleOfAHardwareRunTakesTheOperatorsEventsWithTheToken) {
   std::ofstream(dir_ / "none.events") << "# the operator is the console\n";
-  auto vehicle = StartVehicle();
-  auto run = StartRun({"--monitor", "127.0.0.1:0", "--events", (dir_ / "none.events").string()});
+  auto [vehicle, run] =
+      Fly({.run_args = {"--monitor", "127.0.0.1:0", "--events", (dir_ / "none.events").string()}});
   ASSERT_TRUE(run->WaitOutput("token: ", std::chrono::seconds(40))) << run->out() << run->err();
   ASSERT_TRUE(run->WaitOutput("initial state Landed", std::chrono::seconds(10))) << run->out();
   const std::string out = run->out();
@@ -467,20 +513,9 @@ TEST_F(HardwareRunTest, TheConsoleOfAHardwareRunTakesTheOperatorsEventsWithTheTo
 // simulated arm and gripper). The mission powers and folds the arm, extends it and engages the
 // magnet in flight, releases and folds, lands.
 TEST_F(HardwareRunTest, FliesWithTheArmAndGripperOverDynamixelOnTheVehiclesServoBus) {
-  const fs::path servo = dir_ / "servo";
-  std::ofstream(dir_ / "robot.toml", std::ios::app)
-      << "[arm]\nport = \"" << servo.string()
-      << "\"\nbaud_rate = 1000000\nresponse_timeout_ms = 200\n[gripper]\n";
-  auto vehicle =
-      StartVehicle({"--servo-bus", servo.string(), "--arm-config", (dir_ / "robot.toml").string()});
-  ASSERT_TRUE(vehicle->WaitOutput("servo bus on /dev/", std::chrono::seconds(30)))
-      << vehicle->out() << vehicle->err();
-  auto run = std::make_unique<Process>(
-      std::vector<std::string>{
-          "run", std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/arm_hop.mission",
-          "--hardware", (dir_ / "robot.toml").string(), "--db", (dir_ / "trials.db").string(),
-          "--max-time", "90"},
-      dir_ / "run.out", dir_ / "run.err");
+  const fs::path servo = ServoLink();
+  auto [vehicle, run] =
+      Fly({.mission = "tests/app/hardware/data/arm_hop.mission", .servo_bus = true});
   const auto code = run->WaitExit(std::chrono::seconds(100));
   ASSERT_TRUE(code.has_value()) << run->out();
   EXPECT_EQ(*code, 0) << run->out() << run->err();
@@ -522,50 +557,32 @@ TEST_F(HardwareRunTest, FliesWithTheArmAndGripperOverDynamixelOnTheVehiclesServo
 // what the robot observed releasing it in its slot) and the vehicle's own physics, which the
 // vehicle prints at exit and which sortie never sees.
 TEST_F(HardwareRunTest, FliesPickAndPlaceWithTheCameraOverMavlinkAndPlacesThePackage) {
-  const std::string world =
-      std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/one_package.toml";
-  const fs::path servo = dir_ / "servo";
-  std::ofstream(dir_ / "robot.toml", std::ios::app)
-      << "[arm]\nport = \"" << servo.string()
-      << "\"\nbaud_rate = 1000000\nresponse_timeout_ms = 200\n[gripper]\n"
-         "[camera]\nsource = \"mavlink\"\n";
-  std::vector<std::string> vehicle_args = {"vehicle",
-                                           "--world",
-                                           world,
-                                           "--endpoint",
-                                           "udpout://127.0.0.1:" + std::to_string(port_),
-                                           "--duration",
-                                           "200",
-                                           "--servo-bus",
-                                           servo.string(),
-                                           "--arm-config",
-                                           (dir_ / "robot.toml").string()};
-  Process vehicle(vehicle_args, dir_ / "vehicle.out", dir_ / "vehicle.err");
-  ASSERT_TRUE(vehicle.WaitOutput("servo bus on /dev/", std::chrono::seconds(30)))
-      << vehicle.out() << vehicle.err();
-  Process run({"run", std::string(SORTIE_SOURCE_DIR) + "/missions/pick_place.mission", "--world",
-               world, "--hardware", (dir_ / "robot.toml").string(), "--db",
-               (dir_ / "trials.db").string(), "--max-time", "150"},
-              dir_ / "run.out", dir_ / "run.err");
-  const auto code = run.WaitExit(std::chrono::seconds(170));
-  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run.out() << run.err();
-  EXPECT_EQ(*code, 0) << run.out() << run.err();
-  EXPECT_NE(run.out().find("hardware trial: success"), std::string::npos) << run.out();
-  vehicle.Signal(SIGINT);
-  ASSERT_TRUE(vehicle.WaitExit(std::chrono::seconds(30)).has_value());
+  const fs::path servo = ServoLink();
+  auto [vehicle, run] = Fly({.mission = "missions/pick_place.mission",
+                             .world = "tests/app/hardware/data/one_package.toml",
+                             .servo_bus = true,
+                             .camera = true,
+                             .max_time_s = "150",
+                             .vehicle_duration_s = "200"});
+  const auto code = run->WaitExit(std::chrono::seconds(170));
+  ASSERT_TRUE(code.has_value()) << "run did not end\n" << run->out() << run->err();
+  EXPECT_EQ(*code, 0) << run->out() << run->err();
+  EXPECT_NE(run->out().find("hardware trial: success"), std::string::npos) << run->out();
+  vehicle->Signal(SIGINT);
+  ASSERT_TRUE(vehicle->WaitExit(std::chrono::seconds(30)).has_value());
 
   // The verdict and the trace.
   const StoredTrial trial = ReadTrial();
   EXPECT_EQ(trial.result.outcome, TrialOutcome::kSuccess) << trial.result.failure_detail;
-  EXPECT_NE(run.out().find("ended            final in Sorted"), std::string::npos) << run.out();
+  EXPECT_NE(run->out().find("ended            final in Sorted"), std::string::npos) << run->out();
   using Kind = dsl::TraceRecord::Kind;
   EXPECT_TRUE(HasRecord(trial.result, Kind::kNote, "computer control granted (PX4 OFFBOARD)"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "WaitingForPackage --PackageFound--> PrePick"))
-      << run.out();
+      << run->out();
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Pick --Picked--> PostPickWaypoint"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Place --Completed--> PostPlaceWaypoint"));
   EXPECT_TRUE(HasRecord(trial.result, Kind::kFired, "Landing --Completed--> Sorted"));
-  EXPECT_TRUE(ConfirmedLanded(trial.result)) << run.out();
+  EXPECT_TRUE(ConfirmedLanded(trial.result)) << run->out();
   ASSERT_EQ(trial.result.picks.size(), 1u);
   EXPECT_EQ(trial.result.picks[0].object_marker, 1);
   EXPECT_TRUE(trial.result.picks[0].place_time.has_value());
@@ -581,7 +598,7 @@ TEST_F(HardwareRunTest, FliesPickAndPlaceWithTheCameraOverMavlinkAndPlacesThePac
 
   // The vehicle's side: its camera frames went out with marker sightings, and its physics has
   // the package resting in its destination slot.
-  const std::string out = vehicle.out();
+  const std::string out = vehicle->out();
   const std::size_t camera = out.find("sortie vehicle: camera sent ");
   ASSERT_NE(camera, std::string::npos) << out;
   EXPECT_GT(std::stoll(out.substr(camera + 28)), 1000) << out;  // ~30 Hz for a minute
@@ -594,7 +611,7 @@ TEST_F(HardwareRunTest, FliesPickAndPlaceWithTheCameraOverMavlinkAndPlacesThePac
 // `sortie vehicle --monitor` (issue 20): the vehicle's own live health, pose and scene on the
 // console's Foxglove channels, watch only.
 TEST_F(HardwareRunTest, TheVehiclesConsoleServesItsPoseAndRefusesEvents) {
-  auto vehicle = StartVehicle({"--monitor", "127.0.0.1:0"});
+  auto vehicle = StartVehicle({.vehicle_args = {"--monitor", "127.0.0.1:0"}});
   ASSERT_TRUE(vehicle->WaitOutput("console: ws://127.0.0.1:", std::chrono::seconds(30)))
       << vehicle->out() << vehicle->err();
   const std::string out = vehicle->out();

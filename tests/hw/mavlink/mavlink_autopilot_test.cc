@@ -1,14 +1,18 @@
-// The driver against the vehicle endpoint over real loopback UDP sockets, both on one
-// ManualClock that the test advances: each step moves time by 10 ms, lets the in-test autopilot
-// fly, and polls both sides. Every wait is bounded by a number of steps (simulated seconds),
-// never by a sleep.
+// The driver against the vehicle endpoint over real loopback UDP sockets, both on one manual
+// clock that the test advances: each step moves time by 10 ms, lets the in-test autopilot fly,
+// and polls both sides. Every wait is bounded by a number of steps (simulated seconds), never by
+// a sleep. The clock is atomic so that the driver's setpoint sender thread may read it too; the
+// sender's tests wait (bounded) for its counters to move, never for wall time to pass.
 #include "hw/mavlink/mavlink_autopilot.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <functional>
 #include <string>
+#include <thread>
 
 #include "hw/mavlink/marker_targets.h"
 #include "hw/mavlink/vehicle_endpoint.h"
@@ -123,6 +127,18 @@ class KinematicAutopilot final : public Autopilot {
   Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
 };
 
+// ManualClock's semantics, readable from any thread.
+class AtomicManualClock final : public Clock {
+ public:
+  double Now() const override { return now_s_.load(); }
+  void Advance(double seconds) {
+    if (seconds > 0.0) now_s_.store(now_s_.load() + seconds);
+  }
+
+ private:
+  std::atomic<double> now_s_{0.0};
+};
+
 std::unique_ptr<Transport> Open(const std::string& endpoint) {
   std::string error;
   const auto address = ParseEndpoint(endpoint, &error);
@@ -139,7 +155,7 @@ class MavlinkLoopbackTest : public ::testing::Test {
   void SetUp() override { Connect({}, {}); }
 
   void Connect(std::optional<SecretKey> driver_key, std::optional<SecretKey> vehicle_key,
-               Dialect dialect = Dialect::kPx4) {
+               Dialect dialect = Dialect::kPx4, bool vehicle_ready = true) {
     driver_.reset();
     vehicle_.reset();
     LinkConfig driver_link;
@@ -153,6 +169,7 @@ class MavlinkLoopbackTest : public ::testing::Test {
     ASSERT_NE(port, 0);
     VehicleEndpointConfig vehicle_config;
     vehicle_config.dialect = dialect;
+    vehicle_config.start_ready = vehicle_ready;
     LinkConfig vehicle_link = VehicleEndpoint::DefaultLinkConfig();
     vehicle_link.signing_key = vehicle_key;
     vehicle_ = std::make_unique<VehicleEndpoint>(Open("udpout://127.0.0.1:" + std::to_string(port)),
@@ -189,6 +206,34 @@ class MavlinkLoopbackTest : public ::testing::Test {
     }
     return text;
   }
+  // The driver's owner silent (no Poll): only the vehicle runs, `seconds` of simulated time.
+  void VehicleOnlyFor(double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds / kStep + 0.5); ++i) {
+      clock_.Advance(kStep);
+      autopilot_.Advance(kStep);
+      vehicle_->Poll();
+    }
+  }
+  // Polls the vehicle until `done`, at most 5 s of wall time (the sender thread runs on its own).
+  bool WaitPollingVehicle(const std::function<bool()>& done) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!done() && std::chrono::steady_clock::now() < deadline) {
+      vehicle_->Poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));  // polling, not an assertion
+    }
+    return done();
+  }
+  // One setpoint period and a little (60 ms) of the owner's silence, then waits for the sender's
+  // setpoint of that period to reach the vehicle.
+  bool SilentPeriodStreamedBySender() {
+    const std::uint64_t sent = driver_->stream_statistics().sent_by_sender;
+    const std::uint64_t received = vehicle_->setpoints_received();
+    VehicleOnlyFor(0.06);
+    return WaitPollingVehicle([&] {
+      return driver_->stream_statistics().sent_by_sender > sent &&
+             vehicle_->setpoints_received() > received;
+    });
+  }
   void GrantControl() {
     ASSERT_TRUE(RunUntil([&] { return driver_->Status().ok(); }, 2.0));
     ASSERT_EQ(driver_->EnableComputerControl(), CommandResult::kAccepted);
@@ -209,7 +254,7 @@ class MavlinkLoopbackTest : public ::testing::Test {
         << ToString(driver_->State().mode);
   }
 
-  ManualClock clock_;
+  AtomicManualClock clock_;
   KinematicAutopilot autopilot_;
   std::unique_ptr<MavlinkAutopilot> driver_;
   std::unique_ptr<VehicleEndpoint> vehicle_;
@@ -266,6 +311,121 @@ TEST_F(MavlinkLoopbackTest, ControlNeedsASetpointStreamThenArmingThenOffboard) {
   const std::uint64_t before = vehicle_->setpoints_received();
   RunFor(1.0);
   EXPECT_GE(vehicle_->setpoints_received() - before, 10u);
+}
+
+// The vehicle's start-up (PX4's MAV_STATE_BOOT): its heartbeat says it is starting and it answers
+// commands MAV_RESULT_TEMPORARILY_REJECTED; the driver retries the arming (the command protocol's
+// retransmission, with backoff) and is granted control once the vehicle is ready, within the
+// stated command_ack_timeout_s.
+TEST_F(MavlinkLoopbackTest, AStartingVehicleIsNotReadyAndArmingIsRetriedUntilItIs) {
+  Connect({}, {}, Dialect::kPx4, /*vehicle_ready=*/false);
+  ASSERT_TRUE(RunUntil([&] { return driver_->Status().ok(); }, 2.0));
+  EXPECT_FALSE(driver_->VehicleReady());
+  EXPECT_EQ(driver_->vehicle_system_status(), kStateBoot);
+  ASSERT_EQ(driver_->EnableComputerControl(), CommandResult::kAccepted);
+  ASSERT_TRUE(RunUntil(
+      [&] {
+        return HasRecord(LinkRecord::Kind::kCommandAck, false,
+                         "MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_TEMPORARILY_REJECTED");
+      },
+      2.0))
+      << AllRecords();
+  RunFor(1.5);  // still starting: retried, not refused
+  EXPECT_EQ(driver_->control_state(), ControlState::kArming) << AllRecords();
+  EXPECT_FALSE(vehicle_->armed());
+  vehicle_->SetReady();
+  ASSERT_TRUE(RunUntil([&] { return driver_->VehicleReady(); }, 1.5));
+  ASSERT_TRUE(RunUntil([&] { return driver_->State().computer_control; }, 3.0)) << AllRecords();
+  EXPECT_TRUE(HasRecord(LinkRecord::Kind::kCommandAck, false,
+                        "MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_ACCEPTED"));
+  EXPECT_FALSE(HasRecord(LinkRecord::Kind::kControl, true, "arming refused")) << AllRecords();
+}
+
+// A vehicle that never finishes starting: the arming is sent at 0, 0.3, 0.9, 2.1, 3.3 and 4.5 s
+// (the wait doubling from command_retry_s to command_retry_max_s) and refused at the stated
+// bound, command_ack_timeout_s = 5 s after the first transmission (simulated time).
+TEST_F(MavlinkLoopbackTest, ACommandIsRetriedWithBackoffAndRefusedAtItsStatedTimeout) {
+  Connect({}, {}, Dialect::kPx4, /*vehicle_ready=*/false);
+  ASSERT_TRUE(RunUntil([&] { return driver_->Status().ok(); }, 2.0));
+  ASSERT_EQ(driver_->EnableComputerControl(), CommandResult::kAccepted);
+  ASSERT_TRUE(RunUntil([&] { return driver_->control_state() == ControlState::kArming; }, 2.0));
+  const double first_sent = clock_.Now();
+  ASSERT_TRUE(RunUntil([&] { return driver_->control_state() == ControlState::kRefused; }, 8.0))
+      << AllRecords();
+  EXPECT_TRUE(HasRecord(LinkRecord::Kind::kControl, true,
+                        "arming refused: MAV_CMD_COMPONENT_ARM_DISARM: still "
+                        "MAV_RESULT_TEMPORARILY_REJECTED within 5 s (6 attempts)"))
+      << AllRecords();
+  EXPECT_NEAR(clock_.Now() - first_sent, 5.0, 2 * kStep);
+  int rejections = 0;
+  for (const LinkRecord& r : driver_->records()) {
+    rejections += r.text.find("MAV_RESULT_TEMPORARILY_REJECTED") != std::string::npos &&
+                  r.kind == LinkRecord::Kind::kCommandAck;
+  }
+  EXPECT_EQ(rejections, 6) << AllRecords();
+  EXPECT_FALSE(vehicle_->armed());
+}
+
+// The setpoint stream on its own schedule: with the sender running, the owner's loop may stop
+// polling (a slow servo-bus transaction) and the vehicle still receives setpoints every period and
+// stays in OFFBOARD. Past stream_keepalive_s of silence the sender stops too (a hung computer), and
+// the vehicle's own offboard failsafe holds. Without the sender the same silence makes it hold
+// after its offboard timeout.
+TEST_F(MavlinkLoopbackTest, TheSetpointSenderKeepsTheStreamWhileTheOwnersLoopIsSilent) {
+  GrantControl();
+  ASSERT_EQ(vehicle_->mode(), VehicleMode::kOffboard);
+  driver_->StartSetpointSender();
+  ASSERT_TRUE(driver_->setpoint_sender_running());
+  // Only the vehicle runs now; each period the test waits, bounded, for the sender's setpoint.
+  const std::uint64_t by_poll = driver_->stream_statistics().sent_by_poll;
+  for (int period = 0; period < 25; ++period) {  // 1.5 s of silence, three offboard timeouts
+    ASSERT_TRUE(SilentPeriodStreamedBySender()) << "period " << period;
+    ASSERT_EQ(vehicle_->mode(), VehicleMode::kOffboard) << "period " << period;
+  }
+  EXPECT_EQ(driver_->stream_statistics().sent_by_poll, by_poll);  // the owner sent none of them
+  // Silent past stream_keepalive_s (2 s): the sender lets the stream lapse, the vehicle holds.
+  VehicleOnlyFor(0.6);
+  const std::uint64_t wakeups = driver_->stream_statistics().stale_wakeups;
+  ASSERT_TRUE(
+      WaitPollingVehicle([&] { return driver_->stream_statistics().stale_wakeups > wakeups; }));
+  const std::uint64_t last = driver_->stream_statistics().sent_by_sender;
+  VehicleOnlyFor(0.6);
+  ASSERT_TRUE(
+      WaitPollingVehicle([&] { return driver_->stream_statistics().stale_wakeups > wakeups + 1; }));
+  EXPECT_EQ(driver_->stream_statistics().sent_by_sender, last);
+  EXPECT_EQ(vehicle_->mode(), VehicleMode::kHold);
+
+  // Without the sender: control again (the vehicle's hold was an override to the driver), then
+  // the same silence loses offboard within the vehicle's timeout.
+  driver_->StopSetpointSender();
+  EXPECT_FALSE(driver_->setpoint_sender_running());
+  RunFor(0.5);
+  GrantControl();
+  ASSERT_EQ(vehicle_->mode(), VehicleMode::kOffboard);
+  VehicleOnlyFor(0.6);
+  EXPECT_EQ(vehicle_->mode(), VehicleMode::kHold);
+}
+
+// An RPYT command repeated by the sender is not repeated forever: past command_timeout_s without a
+// refresh the sender sends a position hold (where the vehicle was when it was last published), as
+// Poll's own fallback does.
+TEST_F(MavlinkLoopbackTest, TheSenderTurnsAStaleRpytCommandIntoAHold) {
+  TakeOff();
+  driver_->StartSetpointSender();
+  controllers::RpytCommand rpyt;
+  rpyt.roll = 0.1;
+  rpyt.thrust = 50.0;
+  ASSERT_EQ(driver_->CommandRpyt(rpyt), CommandResult::kAccepted);
+  RunFor(0.1);
+  ASSERT_EQ(autopilot_.State().mode, FlightMode::kRpyt);
+  const std::uint64_t holds = driver_->stream_statistics().fallback_holds;
+  // The owner's loop silent for 0.6 s (> command_timeout_s = 0.5 s); the sender streams.
+  for (int period = 0; period < 10; ++period) {
+    ASSERT_TRUE(SilentPeriodStreamedBySender()) << "period " << period;
+  }
+  EXPECT_GT(driver_->stream_statistics().fallback_holds, holds);
+  EXPECT_EQ(autopilot_.State().mode, FlightMode::kPositionGoal);
+  EXPECT_EQ(vehicle_->mode(), VehicleMode::kOffboard);
 }
 
 TEST_F(MavlinkLoopbackTest, TakesOffAndFliesAPositionGoalGivenInSortieFrames) {

@@ -66,7 +66,15 @@ DriverStatus DynamixelArm::Connect(double now_s) {
   for (int j = 0; j < kArmJointCount; ++j) {
     JointRuntime& joint = joints_[j];
     joint = JointRuntime{0, joint.last_update_s, 0, false, kOverload, joint.reasons};
-    const Reply ping = bus_.Ping(ids_[j]);
+    // A ping lost to a busy bus or a late servo is asked again (kConnectPingAttempts in all);
+    // a servo that answers, whatever it answers, is not.
+    Reply ping = bus_.Ping(ids_[j]);
+    for (int attempt = 1;
+         attempt < kConnectPingAttempts && !ping.ok() &&
+         (ping.result == ExchangeResult::kTimeout || ping.result == ExchangeResult::kCrcMismatch);
+         ++attempt) {
+      ping = bus_.Ping(ids_[j]);
+    }
     if (!ping.ok()) {
       joint.missed_polls = config_.missed_polls_for_not_responding;
       return Status();

@@ -42,9 +42,11 @@ class DynamixelArm final : public Arm {
   DynamixelArm(const DynamixelArm&) = delete;
   DynamixelArm& operator=(const DynamixelArm&) = delete;
 
-  // Pings both servos, writes the limits and Position Control Mode with the torque off, then
-  // powers the arm if `powered_at_start`. Returns the resulting status (kNotResponding naming
-  // the first servo that did not answer, kFault for a wrong model or a refused write).
+  // Pings both servos (a ping without a valid answer up to kConnectPingAttempts times: a loaded
+  // bus or a servo late at power-up), writes the limits and Position Control Mode with the torque
+  // off, then powers the arm if `powered_at_start`. Returns the resulting status (kNotResponding
+  // naming the first servo that did not answer, kFault for a wrong model or a refused write).
+  static constexpr int kConnectPingAttempts = 3;
   DriverStatus Connect(double now_s);
   // One SYNC_READ of Present Velocity + Position from both servos, and of Hardware Error Status
   // from any servo whose status packet had the alert bit. Call once per control cycle.

@@ -18,6 +18,8 @@
 #include <thread>
 
 #include "app/hardware/vehicle_server.h"
+#include "hw/mavlink/vehicle_endpoint.h"
+#include "hw/sim/sim_hardware.h"
 #include "tests/hw/sim/sim_hardware_test_world.h"
 
 namespace sortie::app {
@@ -91,6 +93,51 @@ TEST(HardwareSessionTest, ConnectsToTheSimulatedVehicleAndRunsTheArmingChecks) {
   ASSERT_EQ(failures.size(), 2u);
   EXPECT_NE(failures[0].find("below arming.min_battery_percent 100.5"), std::string::npos);
   EXPECT_NE(failures[1].find("outside the geofence"), std::string::npos);
+}
+
+// A vehicle still starting (its heartbeat says MAV_STATE_BOOT, as PX4's and `sortie vehicle`'s do
+// until they serve commands) is not connected: ConnectAutopilot waits for a ready heartbeat within
+// connect_timeout_s and says what it saw; once the vehicle is ready it connects.
+TEST(HardwareSessionTest, AVehicleStillStartingIsConnectedOnlyOnceItsHeartbeatSaysReady) {
+  HardwareConfig config = LoopbackConfig(0.5);
+  const hw::mavlink::SteadyClock clock;
+  std::string error;
+  auto probe = hw::mavlink::OpenTransport(config.endpoint, &error);
+  ASSERT_NE(probe, nullptr) << error;
+  config.endpoint.port = probe->LocalPort();
+  probe.reset();
+
+  std::atomic<bool> stop{false};
+  std::atomic<bool> ready{false};
+  std::thread vehicle([&] {
+    hw::sim::SimHardware hardware(hw::sim::testing::TestWorld(), 18);
+    hw::mavlink::VehicleEndpointConfig vehicle_config;
+    vehicle_config.start_ready = false;
+    auto address = hw::mavlink::ParseEndpoint(
+        "udpout://127.0.0.1:" + std::to_string(config.endpoint.port), &error);
+    hw::mavlink::VehicleEndpoint endpoint(hw::mavlink::OpenTransport(*address, &error), clock,
+                                          hardware.autopilot(), vehicle_config);
+    const double until = clock.Now() + 15.0;  // bounded even if the test fails early
+    while (!stop.load() && clock.Now() < until) {
+      if (ready.load() && !endpoint.ready()) endpoint.SetReady();
+      endpoint.Poll();
+      endpoint.link().WaitReadable(0.002);
+    }
+  });
+  const ConnectResult starting = ConnectAutopilot(config, clock);
+  EXPECT_EQ(starting.autopilot, nullptr);
+  EXPECT_NE(starting.error.find("the vehicle's heartbeat still says it is starting (MAV_STATE 1) "
+                                "within 0.5 s"),
+            std::string::npos)
+      << starting.error;
+  ready = true;
+  config.connect_timeout_s = 5.0;
+  const ConnectResult connected = ConnectAutopilot(config, clock);
+  stop = true;
+  vehicle.join();
+  ASSERT_NE(connected.autopilot, nullptr) << connected.error;
+  EXPECT_TRUE(connected.autopilot->VehicleReady());
+  EXPECT_EQ(connected.autopilot->vehicle_system_status(), hw::mavlink::kStateStandby);
 }
 
 // `sortie vehicle` as a process: the driver connects to it over loopback and finds a vehicle

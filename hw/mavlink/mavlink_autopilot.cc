@@ -107,10 +107,10 @@ void MavlinkAutopilot::SenderLoop() {
     const double now = clock_.Now();
     ++stream_statistics_.sender_wakeups;
     double wait = period;
-    if (stream_.active) {
-      if (now - stream_.published_s > config_.stream_keepalive_s) {
-        ++stream_statistics_.stale_wakeups;  // the owner's loop is silent: let the vehicle decide
-      } else if (now - stream_.last_sent_s >= period) {
+    if (stream_.active && now - stream_.published_s > config_.stream_keepalive_s) {
+      ++stream_statistics_.stale_wakeups;  // the owner's loop is silent: let the vehicle decide
+    } else if (stream_.active) {
+      if (now - stream_.last_sent_s >= period) {
         SendStreamLocked(now);
         ++stream_statistics_.sent_by_sender;
       }

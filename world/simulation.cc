@@ -14,6 +14,7 @@
 
 #include "base/check.h"
 #include "world/aerodynamics.h"
+#include "world/free_flight.h"
 
 namespace sortie::world {
 namespace {
@@ -144,6 +145,13 @@ struct Simulation::Impl {
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
   std::int64_t steps = 0;
   CrashInfo crash;
+
+  // Analytic free flight: the robot's model without a payload (built with the bodies), the
+  // carried package's pose in the forearm frame (the grip's frame), the motors' last targets.
+  FreeFlightModel free_flight_model;
+  Eigen::Isometry3d grip_in_forearm = Eigen::Isometry3d::Identity();
+  Eigen::Vector2d motor_rate = Eigen::Vector2d::Zero();  // rad/s
+  std::int64_t free_flight_steps = 0;
 
   // Body poses relative to the quadrotor body for a given arm configuration.
   Eigen::Isometry3d UpperArmInBody(double shoulder) const {
@@ -332,6 +340,151 @@ struct Simulation::Impl {
     }
     shoulder_target = shoulder;
     elbow_target = elbow;
+    BuildFreeFlightModel();
+  }
+
+  static FreeFlightLink LinkOf(const btRigidBody& rigid, const Eigen::Isometry3d& frame_at_zero,
+                               int joints) {
+    FreeFlightLink link;
+    link.mass = 1.0 / rigid.getInvMass();
+    link.inertia_diagonal = FromBullet(rigid.getLocalInertia());
+    link.frame_at_zero = frame_at_zero;
+    link.joints = joints;
+    link.linear_damping = rigid.getLinearDamping();
+    link.angular_damping = rigid.getAngularDamping();
+    return link;
+  }
+
+  void BuildFreeFlightModel() {
+    const RobotDescription& robot = world.robot;
+    FreeFlightModel& model = free_flight_model;
+    model.link_count = 3;
+    model.links[0] = LinkOf(*body, Eigen::Isometry3d::Identity(), 0);
+    model.links[1] = LinkOf(*upper_arm, UpperArmInBody(0.0), 1);
+    model.links[2] = LinkOf(*forearm, ForearmInBody(0.0, 0.0), 2);
+    model.shoulder_in_body = robot.shoulder_in_body;
+    model.elbow_in_body_at_zero =
+        robot.shoulder_in_body + robot.upper_arm_length * Eigen::Vector3d::UnitX();
+    model.gravity = Eigen::Vector3d(0.0, 0.0, -world.gravity);
+  }
+
+  bool IsRobot(const btCollisionObject* object) const {
+    const BodyKind kind = KindOf(object);
+    return kind == BodyKind::kQuadrotor || kind == BodyKind::kUpperArm ||
+           kind == BodyKind::kForearm ||
+           (attached && object == packages[static_cast<std::size_t>(*attached)].get());
+  }
+
+  // Whether this step may be flown analytically (SimulationConfig::free_flight).
+  bool FreeFlightAllowed() const {
+    if (!config.free_flight) return false;
+    for (std::size_t i = 0; i < packages.size(); ++i) {
+      if (attached && *attached == static_cast<int>(i)) continue;
+      if (packages[i]->isActive()) return false;
+    }
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      if (manifold->getNumContacts() > 0 &&
+          (IsRobot(manifold->getBody0()) || IsRobot(manifold->getBody1()))) {
+        return false;
+      }
+    }
+    btVector3 low(BT_LARGE_FLOAT, BT_LARGE_FLOAT, BT_LARGE_FLOAT);
+    btVector3 high = -low;
+    const btRigidBody* parts[] = {
+        body.get(), upper_arm.get(), forearm.get(),
+        attached ? packages[static_cast<std::size_t>(*attached)].get() : nullptr};
+    for (const btRigidBody* part : parts) {
+      if (part == nullptr) continue;
+      btVector3 part_low, part_high;
+      part->getCollisionShape()->getAabb(part->getWorldTransform(), part_low, part_high);
+      // Conservative motion within the step: every point of the part lies within its box's
+      // half diagonal of its centre of mass.
+      const btScalar reach =
+          0.5 * (part_high - part_low).length() +
+          (part->getCenterOfMassPosition() - 0.5 * (part_high + part_low)).length();
+      const btScalar motion = config.time_step * (part->getLinearVelocity().length() +
+                                                  part->getAngularVelocity().length() * reach);
+      low.setMin(part_low - btVector3(motion, motion, motion));
+      high.setMax(part_high + btVector3(motion, motion, motion));
+    }
+    const btScalar grow = gContactBreakingThreshold + config.free_flight_margin;
+    low -= btVector3(grow, grow, grow);
+    high += btVector3(grow, grow, grow);
+
+    struct Blocked : btBroadphaseAabbCallback {
+      Blocked(const Impl& impl, const btVector3& a, const btVector3& b)
+          : impl_(impl), low_(a), high_(b) {}
+      bool process(const btBroadphaseProxy* proxy) override {
+        const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+        if (impl_.IsRobot(object)) return true;
+        const btCollisionShape* shape = object->getCollisionShape();
+        if (shape->isCompound()) {
+          const auto* compound = static_cast<const btCompoundShape*>(shape);
+          if (const btDbvt* tree = compound->getDynamicAabbTree(); tree && tree->m_root) {
+            // The OctoMap's cells: test the box against each cell's, in the compound's frame.
+            const btTransform inverse = object->getWorldTransform().inverse();
+            const btTransform box(inverse.getBasis(), inverse * (0.5 * (low_ + high_)));
+            btVector3 local_low, local_high;
+            btTransformAabb(0.5 * (high_ - low_), gContactBreakingThreshold, box, local_low,
+                            local_high);
+            struct Any : btDbvt::ICollide {
+              bool hit = false;
+              void Process(const btDbvtNode*) override { hit = true; }
+            } any;
+            tree->collideTV(tree->m_root, btDbvtVolume::FromMM(local_low, local_high), any);
+            if (!any.hit) return true;
+          }
+        }
+        blocked = true;
+        return false;
+      }
+      const Impl& impl_;
+      btVector3 low_, high_;
+      bool blocked = false;
+    } blocked(*this, low, high);
+    broadphase->aabbTest(low, high, blocked);
+    return !blocked.blocked;
+  }
+
+  // One analytic step of the robot (world/free_flight.h) from the state in Bullet's bodies, the
+  // forces applied to them this step and the motors' targets; the result is written back.
+  void FreeFlightStep() {
+    FreeFlightModel model = free_flight_model;
+    btRigidBody* payload = attached ? packages[static_cast<std::size_t>(*attached)].get() : nullptr;
+    if (payload != nullptr) {
+      model.link_count = 4;
+      model.links[3] = LinkOf(*payload, ForearmInBody(0.0, 0.0) * grip_in_forearm, 2);
+    }
+    const ArmState arm = Joints();
+    FreeFlightState state;
+    state.body_pose = FromBullet(body->getWorldTransform());
+    state.linear_velocity = FromBullet(body->getLinearVelocity());
+    state.angular_velocity = FromBullet(body->getAngularVelocity());
+    state.joints = {arm.shoulder, arm.elbow};
+    state.joint_rates = {arm.shoulder_rate, arm.elbow_rate};
+    FreeFlightInput input;
+    input.body_force = FromBullet(body->getTotalForce());
+    input.body_torque = FromBullet(body->getTotalTorque());
+    input.motor_rate = motor_rate;
+    input.max_motor_impulse = world.robot.joint_max_torque * config.time_step;
+    dynamics->clearForces();
+    const FreeFlightStepResult result = StepFreeFlight(model, state, input, config.time_step);
+    btRigidBody* parts[] = {body.get(), upper_arm.get(), forearm.get(), payload};
+    for (int i = 0; i < model.link_count; ++i) {
+      btRigidBody& rigid = *parts[i];
+      const LinkMotion& motion = result.links[static_cast<std::size_t>(i)];
+      rigid.setCenterOfMassTransform(ToBullet(motion.pose));
+      rigid.setLinearVelocity(ToBullet(motion.linear_velocity));
+      rigid.setAngularVelocity(ToBullet(motion.angular_velocity));
+      dynamics->updateSingleAabb(&rigid);
+    }
+    if (payload != nullptr) {
+      grip_feedback.m_appliedForceBodyB = ToBullet(result.payload_force);
+      grip_feedback.m_appliedTorqueBodyB = ToBullet(result.payload_torque);
+      grip_feedback.m_appliedForceBodyA = -grip_feedback.m_appliedForceBodyB;
+      grip_feedback.m_appliedTorqueBodyA = btVector3(0, 0, 0);
+    }
   }
 
   ArmState Joints() const {
@@ -434,6 +587,7 @@ struct Simulation::Impl {
         forearm->getWorldTransform().inverse() * package.getWorldTransform();
     btTransform identity;
     identity.setIdentity();
+    grip_in_forearm = FromBullet(in_forearm);
     grip = std::make_unique<btFixedConstraint>(*forearm, package, in_forearm, identity);
     grip_feedback = btJointFeedback{};
     grip->setJointFeedback(&grip_feedback);
@@ -475,6 +629,7 @@ struct Simulation::Impl {
     shoulder_rate = std::clamp(shoulder_rate, -limit, limit);
     elbow_rate = std::clamp(elbow_rate, -limit, limit);
     const double max_impulse = robot.joint_max_torque * config.time_step;
+    motor_rate = {shoulder_rate, elbow_rate};
     shoulder_hinge->enableAngularMotor(true, kMotorSign * shoulder_rate, max_impulse);
     elbow_hinge->enableAngularMotor(true, kMotorSign * elbow_rate, max_impulse);
   }
@@ -648,7 +803,11 @@ struct Simulation::Impl {
     body->applyCentralForce(rotation * btVector3(0, 0, applied_thrust) + ToBullet(external_force));
     body->applyTorque(rotation * ToBullet(torque_body));
     const btVector3 velocity_before = body->getLinearVelocity();
-    {
+    if (FreeFlightAllowed()) {
+      const ScopedFlushDenormals flush;
+      FreeFlightStep();
+      ++free_flight_steps;
+    } else {
       const ScopedFlushDenormals flush;
       dynamics->stepSimulation(config.time_step, 0, config.time_step);
     }
@@ -718,6 +877,7 @@ double Simulation::time() const {
   return static_cast<double>(impl_->steps) * impl_->config.time_step;
 }
 std::int64_t Simulation::step_count() const { return impl_->steps; }
+std::int64_t Simulation::free_flight_steps() const { return impl_->free_flight_steps; }
 double Simulation::time_step() const { return impl_->config.time_step; }
 
 void Simulation::SetRotorWrench(double thrust, const Eigen::Vector3d& torque_body) {

@@ -45,6 +45,14 @@ struct SimulationConfig {
   double crash_impulse = 0.5;   // N s in one step (resting weight: 0.024 N s)
   double crash_speed = 1.0;     // m/s
   bool include_octomap = true;  // add the world's OctoMap cells as static boxes
+  // Analytic free flight (world/free_flight.h): a step in which no contact can occur integrates
+  // the robot (body, arm, carried package) directly instead of stepping Bullet. Such a step is
+  // one where every package not carried sleeps, no contact point touches the robot, and the
+  // robot's bounding box, grown by Bullet's contact threshold, its motion over the step and
+  // free_flight_margin, overlaps no other body's. The state stays in Bullet's bodies, so ray
+  // casts, contacts and the hash see it; Bullet steps whenever the test fails.
+  bool free_flight = false;
+  double free_flight_margin = 0.05;  // m
 };
 
 struct BodyState {
@@ -132,6 +140,8 @@ class Simulation {
   void Advance(double seconds);
   double time() const;  // s since construction
   std::int64_t step_count() const;
+  // Steps flown analytically (SimulationConfig::free_flight) since construction.
+  std::int64_t free_flight_steps() const;
   double time_step() const;
 
   // Quadrotor: rotor thrust (N, along body +z) and torque (N m, body frame), held.

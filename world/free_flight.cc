@@ -124,8 +124,11 @@ Matrix8d MassMatrix(const FreeFlightModel& model, const Kinematics& k) {
   for (int i = 0; i < k.count; ++i) {
     const auto index = static_cast<std::size_t>(i);
     const Jacobian& j = k.jacobian[index];
-    mass.noalias() += model.links[index].mass * j.topRows<3>().transpose() * j.topRows<3>();
-    mass.noalias() += j.bottomRows<3>().transpose() * k.inertia[index] * j.bottomRows<3>();
+    // Coefficient-wise (lazy) products: at these sizes Eigen's blocked GEMM path costs more.
+    const Eigen::Matrix<double, 8, 3> linear = model.links[index].mass * j.topRows<3>().transpose();
+    const Eigen::Matrix<double, 8, 3> angular = j.bottomRows<3>().transpose() * k.inertia[index];
+    mass.noalias() += linear.lazyProduct(j.topRows<3>());
+    mass.noalias() += angular.lazyProduct(j.bottomRows<3>());
   }
   return mass;
 }
@@ -276,10 +279,9 @@ FreeFlightStepResult StepFreeFlight(const FreeFlightModel& model, const FreeFlig
   const Vector8d u_free = u_damped + dt * factor.solve(force);
 
   // The joint motors (velocity rows with a bounded impulse).
-  Eigen::Matrix<double, 8, 2> selection = Eigen::Matrix<double, 8, 2>::Zero();
-  selection(6, 0) = 1.0;
-  selection(7, 1) = 1.0;
-  const Eigen::Matrix<double, 8, 2> response = factor.solve(selection);  // M^-1 S^T
+  Eigen::Matrix<double, 8, 2> response;  // M^-1 S^T, column by column (vector solves)
+  response.col(0) = factor.solve(Vector8d::Unit(6));
+  response.col(1) = factor.solve(Vector8d::Unit(7));
   const Eigen::Matrix2d a = response.bottomRows<2>();
   const Eigen::Vector2d lambda =
       MotorImpulses(a, input.motor_rate - u_free.tail<2>(), input.max_motor_impulse);

@@ -5,13 +5,17 @@
 //   real_time_factor  simulated seconds per CPU second of this thread (the goal is per core),
 //   sim_s             simulated seconds of the trial,
 //   steps             physics steps of the trial.
-// BM_PickPlaceTrial runs the default SimulationConfig; BM_PickPlaceTrialConfig/STEP_US/ITERATIONS
+//   free_flight       the fraction of those steps flown analytically
+//   (SimulationConfig::free_flight).
+// BM_PickPlaceTrial runs the default SimulationConfig; BM_PickPlaceTrialFreeFlight/ON the same
+// with analytic free flight off (0) and on (1); BM_PickPlaceTrialConfig/STEP_US/ITERATIONS
 // the same trial with another physics step and solver iteration count, for the cost side of the
 // accuracy trade (tests/app/trials/physics_accuracy_test.cc holds the accuracy side). Where the
 // CPU time goes inside a trial (physics, sensors, controllers, behaviours, trace, database):
 // tests/bench/trial_profile.sh.
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -47,6 +51,17 @@ std::unique_ptr<Loaded> LoadPickPlace() {
   return loaded;
 }
 
+// The simulation's step counts at the last mission tick.
+class StepCounter final : public TrialWatcher {
+ public:
+  void Attach(dsl::Engine&) override {}
+  void OnTick(const TrialTick& tick) override {
+    steps = tick.hardware.simulation().step_count();
+    free_flight_steps = tick.hardware.simulation().free_flight_steps();
+  }
+  std::int64_t steps = 0, free_flight_steps = 0;
+};
+
 void RunTrials(benchmark::State& state, const world::SimulationConfig& physics) {
   std::unique_ptr<Loaded> loaded = LoadPickPlace();
   if (!loaded) {
@@ -54,6 +69,8 @@ void RunTrials(benchmark::State& state, const world::SimulationConfig& physics) 
     return;
   }
   loaded->setup.hardware.simulation = physics;
+  StepCounter counter;
+  loaded->setup.watcher = &counter;
   double sim_s = 0.0;
   bool success = true;
   for (auto _ : state) {
@@ -68,10 +85,24 @@ void RunTrials(benchmark::State& state, const world::SimulationConfig& physics) 
   state.counters["sim_s"] = sim_s;
   state.counters["steps"] = sim_s / physics.time_step;
   state.counters["success"] = success ? 1.0 : 0.0;
+  state.counters["free_flight"] =
+      counter.steps > 0 ? static_cast<double>(counter.free_flight_steps) / counter.steps : 0.0;
 }
 
 void BM_PickPlaceTrial(benchmark::State& state) { RunTrials(state, {}); }
 BENCHMARK(BM_PickPlaceTrial)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_PickPlaceTrialFreeFlight(benchmark::State& state) {
+  world::SimulationConfig physics;
+  physics.free_flight = state.range(0) != 0;
+  RunTrials(state, physics);
+}
+BENCHMARK(BM_PickPlaceTrialFreeFlight)
+    ->ArgName("on")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 void BM_PickPlaceTrialConfig(benchmark::State& state) {
   world::SimulationConfig physics;

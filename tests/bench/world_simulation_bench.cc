@@ -76,6 +76,31 @@ void BM_WarehouseStep(benchmark::State& state) {
 }
 BENCHMARK(BM_WarehouseStep);
 
+// The same with analytic free flight (SimulationConfig::free_flight): the vehicle is far from
+// every other body, so every step is flown analytically (free_flight counter: the fraction).
+void BM_WarehouseStepFreeFlight(benchmark::State& state) {
+  WorldDescription world = Warehouse();
+  world.start_pose = MakePose({-1.0, 0.0, 1.2});
+  SimulationConfig config;
+  config.free_flight = true;
+  Simulation sim(world, config, 0.3, 0.2);
+  int step = 0;
+  BodyState start;  // at rest
+  start.pose = MakePose({-1.0, 0.0, 1.2});
+  for (auto _ : state) {
+    if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
+    StepLevelled(sim, world);
+    ++step;
+    if (step % 4000 == 0) sim.SetQuadrotorState(start);
+  }
+  CheckFlying(state, sim);
+  state.counters["real_time_factor"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * sim.time_step(), benchmark::Counter::kIsRate);
+  state.counters["free_flight"] =
+      static_cast<double>(sim.free_flight_steps()) / static_cast<double>(sim.step_count());
+}
+BENCHMARK(BM_WarehouseStepFreeFlight);
+
 // The same with every package awake (sleeping disabled): the worst case.
 void BM_WarehouseStepNoSleeping(benchmark::State& state) {
   WorldDescription world = Warehouse();

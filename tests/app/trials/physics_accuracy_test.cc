@@ -16,10 +16,13 @@
 // after), not per trial. The step size is not varied here: docs/performance.md gives what 2 ms
 // and 0.5 ms steps do to the same trial.
 // The same settings twice give the same trial bit for bit (the determinism half).
+// Analytic free flight (SimulationConfig::free_flight, world/free_flight.h) is held to the same
+// tolerances against the converged solver, and is deterministic the same way.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -46,6 +49,8 @@ struct Flown {
   std::vector<Eigen::Vector3d> vehicle;  // m, truth
   std::vector<Eigen::Vector2d> joints;   // rad, shoulder and elbow, truth
   std::optional<double> grasp_time;      // s, first tick with a package attached
+  std::int64_t steps = 0;                // physics steps until the grasp (or the end)
+  std::int64_t free_flight_steps = 0;    // of which flown analytically
 };
 
 class Recorder final : public TrialWatcher {
@@ -59,6 +64,8 @@ class Recorder final : public TrialWatcher {
     flown_->tick_time.push_back(tick.time);
     flown_->vehicle.push_back(sim.QuadrotorState().pose.translation());
     flown_->joints.push_back({arm.shoulder, arm.elbow});
+    flown_->steps = sim.step_count();
+    flown_->free_flight_steps = sim.free_flight_steps();
     if (sim.Gripper().attached_package) flown_->grasp_time = tick.time;
   }
 
@@ -106,6 +113,30 @@ double SegmentEnd(const Flown& flown) {
   return flown.grasp_time.value_or(flown.tick_time.empty() ? 0.0 : flown.tick_time.back());
 }
 
+// The worst deviation of `flown` from `reference` at the reference's ticks until `until`.
+struct Deviation {
+  double position = 0.0;  // m, vehicle
+  double joint = 0.0;     // rad, either joint
+  double effector = 0.0;  // m, gripper tip in the body frame
+};
+
+Deviation Compare(const Flown& reference, const Flown& flown, double until) {
+  const controllers::ArmGeometry arm;
+  Deviation worst;
+  for (std::size_t i = 0; i < reference.tick_time.size() && reference.tick_time[i] <= until; ++i) {
+    const double t = reference.tick_time[i];
+    worst.position =
+        std::max(worst.position, (At(flown, flown.vehicle, t) - reference.vehicle[i]).norm());
+    worst.joint = std::max(
+        worst.joint, (At(flown, flown.joints, t) - reference.joints[i]).cwiseAbs().maxCoeff());
+    worst.effector = std::max(worst.effector,
+                              (controllers::ArmForwardKinematics(arm, At(flown, flown.joints, t)) -
+                               controllers::ArmForwardKinematics(arm, reference.joints[i]))
+                                  .norm());
+  }
+  return worst;
+}
+
 TEST(PhysicsAccuracy, DefaultSolverIterationsFlyTheReferenceApproachAsAConvergedSolverDoes) {
   world::SimulationConfig converged;
   converged.solver_iterations = 40;
@@ -120,29 +151,67 @@ TEST(PhysicsAccuracy, DefaultSolverIterationsFlyTheReferenceApproachAsAConverged
   const double until = std::min(SegmentEnd(reference), SegmentEnd(flown));
   EXPECT_GE(until, 24.0);
 
-  const controllers::ArmGeometry arm;
-  double worst_position = 0.0, worst_joint = 0.0, worst_effector = 0.0;
-  for (std::size_t i = 0; i < reference.tick_time.size() && reference.tick_time[i] <= until; ++i) {
-    const double t = reference.tick_time[i];
-    worst_position =
-        std::max(worst_position, (At(flown, flown.vehicle, t) - reference.vehicle[i]).norm());
-    worst_joint = std::max(
-        worst_joint, (At(flown, flown.joints, t) - reference.joints[i]).cwiseAbs().maxCoeff());
-    worst_effector = std::max(worst_effector,
-                              (controllers::ArmForwardKinematics(arm, At(flown, flown.joints, t)) -
-                               controllers::ArmForwardKinematics(arm, reference.joints[i]))
-                                  .norm());
-  }
+  const Deviation deviation = Compare(reference, flown, until);
   RecordProperty("compared_until_s", std::to_string(until));
-  RecordProperty("vehicle_error_m", std::to_string(worst_position));
-  RecordProperty("joint_error_rad", std::to_string(worst_joint));
-  RecordProperty("effector_error_m", std::to_string(worst_effector));
+  RecordProperty("vehicle_error_m", std::to_string(deviation.position));
+  RecordProperty("joint_error_rad", std::to_string(deviation.joint));
+  RecordProperty("effector_error_m", std::to_string(deviation.effector));
   RecordProperty("first_grasp_s", flown.grasp_time ? std::to_string(*flown.grasp_time) : "none");
   RecordProperty("first_grasp_converged_s",
                  reference.grasp_time ? std::to_string(*reference.grasp_time) : "none");
-  EXPECT_LE(worst_position, kPositionTolerance);
-  EXPECT_LE(worst_joint, kJointTolerance);
-  EXPECT_LE(worst_effector, kEffectorTolerance);
+  EXPECT_LE(deviation.position, kPositionTolerance);
+  EXPECT_LE(deviation.joint, kJointTolerance);
+  EXPECT_LE(deviation.effector, kEffectorTolerance);
+}
+
+TEST(PhysicsAccuracy, FreeFlightFliesTheReferenceApproachAsAConvergedSolverDoes) {
+  world::SimulationConfig converged;
+  converged.solver_iterations = 40;
+  world::SimulationConfig free_flight;
+  free_flight.free_flight = true;
+  const world::SimulationConfig bullet;
+  ASSERT_FALSE(bullet.free_flight);
+  const Flown reference = Fly(converged);
+  const Flown flown = Fly(free_flight);
+  const Flown default_bullet = Fly(bullet);
+  ASSERT_FALSE(reference.tick_time.empty());
+  ASSERT_FALSE(flown.tick_time.empty());
+  ASSERT_FALSE(default_bullet.tick_time.empty());
+  const double until = std::min(SegmentEnd(reference), SegmentEnd(flown));
+  EXPECT_GE(until, 24.0);
+  const Deviation deviation = Compare(reference, flown, until);
+  const Deviation from_default =
+      Compare(default_bullet, flown, std::min(until, SegmentEnd(default_bullet)));
+  const double fraction =
+      static_cast<double>(flown.free_flight_steps) / static_cast<double>(flown.steps);
+  RecordProperty("compared_until_s", std::to_string(until));
+  RecordProperty("vehicle_error_m", std::to_string(deviation.position));
+  RecordProperty("joint_error_rad", std::to_string(deviation.joint));
+  RecordProperty("effector_error_m", std::to_string(deviation.effector));
+  RecordProperty("vehicle_error_vs_default_m", std::to_string(from_default.position));
+  RecordProperty("joint_error_vs_default_rad", std::to_string(from_default.joint));
+  RecordProperty("effector_error_vs_default_m", std::to_string(from_default.effector));
+  RecordProperty("free_flight_fraction", std::to_string(fraction));
+  RecordProperty("first_grasp_s", flown.grasp_time ? std::to_string(*flown.grasp_time) : "none");
+  EXPECT_LE(deviation.position, kPositionTolerance);
+  EXPECT_LE(deviation.joint, kJointTolerance);
+  EXPECT_LE(deviation.effector, kEffectorTolerance);
+  // The approach is mostly in the open: most of its steps are flown analytically.
+  EXPECT_GT(fraction, 0.5);
+}
+
+TEST(PhysicsAccuracy, FreeFlightTwiceFliesTheSameTrialBitForBit) {
+  world::SimulationConfig free_flight;
+  free_flight.free_flight = true;
+  const Flown a = Fly(free_flight);
+  const Flown b = Fly(free_flight);
+  ASSERT_FALSE(a.vehicle.empty());
+  EXPECT_GT(a.free_flight_steps, 0);
+  EXPECT_EQ(a.free_flight_steps, b.free_flight_steps);
+  EXPECT_EQ(a.tick_time, b.tick_time);
+  EXPECT_EQ(a.vehicle, b.vehicle);
+  EXPECT_EQ(a.joints, b.joints);
+  EXPECT_EQ(a.grasp_time, b.grasp_time);
 }
 
 TEST(PhysicsAccuracy, TheSameSettingsTwiceFlyTheSameTrialBitForBit) {

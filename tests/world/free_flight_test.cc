@@ -6,13 +6,16 @@
 #include "world/free_flight.h"
 
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include "tests/world/world_test_helpers.h"
+#include "world/octree_builder.h"
 #include "world/simulation.h"
 
 namespace sortie::world {
@@ -351,6 +354,28 @@ TEST(FreeFlightTest, BulletStepsNearTheTableAndFreeFlightResumesAwayFromIt) {
     sim.Step();
   }
   EXPECT_EQ(sim.free_flight_steps(), near_before);
+}
+
+// An OctoMap is one compound body whose bounding box spans all its cells: the test looks at the
+// cells, so the robot flies analytically between two voxel blocks and Bullet steps beside one.
+TEST(FreeFlightTest, BetweenOctomapCellsTheRobotFliesAnalyticallyAndBesideThemBulletSteps) {
+  WorldDescription world = EmptyWorld();
+  world.start_pose = MakePose({0.0, 0.0, 1.0});
+  const std::vector<StaticObject> blocks = {
+      {"east", Shape::Box({0.4, 0.4, 0.4}), MakePose({2.0, 0.0, 1.0}), 0.8},
+      {"west", Shape::Box({0.4, 0.4, 0.4}), MakePose({-2.0, 0.0, 1.0}), 0.8}};
+  const std::shared_ptr<const octomap::OcTree> tree = BuildOctree(blocks, 0.05);
+  Simulation sim(world, tree, FreeFlight(), 0.0, 0.0);
+  HoldController hold;
+  hold.Hold(sim, {0.0, 0.0, 1.0}, 0.3);
+  EXPECT_EQ(sim.free_flight_steps(), sim.step_count());
+  BodyState beside;  // at rest, the body's side 10 cm from the east block
+  beside.pose = MakePose({1.4, 0.0, 1.0});
+  sim.SetQuadrotorState(beside);
+  hold.Reset();
+  const std::int64_t before = sim.free_flight_steps();
+  hold.Hold(sim, {1.4, 0.0, 1.0}, 0.1);
+  EXPECT_EQ(sim.free_flight_steps(), before);
 }
 
 }  // namespace

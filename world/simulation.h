@@ -50,7 +50,8 @@ struct SimulationConfig {
   // one where every package not carried sleeps, no contact point touches the robot, and the
   // robot's bounding box, grown by Bullet's contact threshold, its motion over the step and
   // free_flight_margin, overlaps no other body's. The state stays in Bullet's bodies, so ray
-  // casts, contacts and the hash see it; Bullet steps whenever the test fails.
+  // casts, contacts and the hash see it; Bullet steps whenever the test fails. Off by default
+  // until the seeded trial tests it moves are re-baselined (docs/performance.md).
   bool free_flight = false;
   double free_flight_margin = 0.05;  // m
 };

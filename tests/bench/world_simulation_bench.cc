@@ -62,7 +62,9 @@ void CheckFlying(benchmark::State& state, const Simulation& sim) {
 void BM_WarehouseStep(benchmark::State& state) {
   WorldDescription world = Warehouse();
   world.start_pose = MakePose({-1.0, 0.0, 1.2});
-  Simulation sim(world, {}, 0.3, 0.2);
+  SimulationConfig bullet;
+  bullet.free_flight = false;  // Bullet every step
+  Simulation sim(world, bullet, 0.3, 0.2);
   int step = 0;
   for (auto _ : state) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
@@ -107,6 +109,7 @@ void BM_WarehouseStepNoSleeping(benchmark::State& state) {
   world.start_pose = MakePose({-1.0, 0.0, 1.2});
   SimulationConfig config;
   config.enable_sleeping = false;
+  config.free_flight = false;
   Simulation sim(world, config, 0.3, 0.2);
   int step = 0;
   for (auto _ : state) {

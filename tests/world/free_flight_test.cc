@@ -28,6 +28,12 @@ using testing::IdealWarehouse;
 constexpr double kHalfPi = std::numbers::pi / 2.0;
 constexpr double kStep = 1e-3;
 
+SimulationConfig Bullet() {
+  SimulationConfig config;
+  config.free_flight = false;
+  return config;
+}
+
 SimulationConfig FreeFlight() {
   SimulationConfig config;
   config.free_flight = true;
@@ -203,7 +209,7 @@ TEST(FreeFlightTest, SimulationFliesAFreeFallAnalyticallyAsBulletDoes) {
   WorldDescription world = EmptyWorld();
   world.start_pose = MakePose({0.0, 0.0, 2.5});
   Simulation analytic(world, FreeFlight(), kHalfPi, 0.0);
-  Simulation bullet(world, {}, kHalfPi, 0.0);
+  Simulation bullet(world, Bullet(), kHalfPi, 0.0);
   analytic.Advance(0.5);
   bullet.Advance(0.5);
   EXPECT_EQ(analytic.free_flight_steps(), analytic.step_count());
@@ -234,7 +240,7 @@ TEST(FreeFlightTest, SimulationDrivesAJointAtItsSpeedLimitAnalytically) {
   EXPECT_NEAR(arm.shoulder, 0.35, 5e-3);
   EXPECT_NEAR(arm.elbow, -0.35, 5e-3);
   // Bullet's own tracks the same within its solver's residual.
-  Simulation bullet(world, {}, 0.0, 0.0);
+  Simulation bullet(world, Bullet(), 0.0, 0.0);
   HoldController hold_bullet;
   bullet.SetJointVelocities(2.0, -2.0);
   hold_bullet.Hold(bullet, {0.0, 0.0, 1.5}, 0.5);

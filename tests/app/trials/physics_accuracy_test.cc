@@ -140,7 +140,9 @@ Deviation Compare(const Flown& reference, const Flown& flown, double until) {
 TEST(PhysicsAccuracy, DefaultSolverIterationsFlyTheReferenceApproachAsAConvergedSolverDoes) {
   world::SimulationConfig converged;
   converged.solver_iterations = 40;
-  const world::SimulationConfig defaults;
+  converged.free_flight = false;
+  world::SimulationConfig defaults;
+  defaults.free_flight = false;  // Bullet every step: the solver's own accuracy
   ASSERT_EQ(defaults.time_step, converged.time_step);
   ASSERT_LT(defaults.solver_iterations, converged.solver_iterations);
   const Flown reference = Fly(converged);
@@ -167,10 +169,11 @@ TEST(PhysicsAccuracy, DefaultSolverIterationsFlyTheReferenceApproachAsAConverged
 TEST(PhysicsAccuracy, FreeFlightFliesTheReferenceApproachAsAConvergedSolverDoes) {
   world::SimulationConfig converged;
   converged.solver_iterations = 40;
+  converged.free_flight = false;
   world::SimulationConfig free_flight;
   free_flight.free_flight = true;
-  const world::SimulationConfig bullet;
-  ASSERT_FALSE(bullet.free_flight);
+  world::SimulationConfig bullet;
+  bullet.free_flight = false;
   const Flown reference = Fly(converged);
   const Flown flown = Fly(free_flight);
   const Flown default_bullet = Fly(bullet);

@@ -127,7 +127,11 @@ std::optional<MarkerDetection> CameraModel::ObservePinhole(const Eigen::Isometry
   if (perimeter < config_.pinhole.min_perimeter_rate * std::max(k.width, k.height)) {
     return std::nullopt;  // too small in the image to be detected
   }
-  const std::optional<Eigen::Isometry3d> pose = SolvePlanarPnp(pixels, marker.size_m, k);
+  // A pose beyond twice the detection range, or whose corners reproject worse than 3 σ_px, is a
+  // wrong solve, not a detection (planar_pnp.h).
+  const std::optional<Eigen::Isometry3d> pose = SolvePlanarPnp(
+      pixels, marker.size_m, k,
+      PlanarPnpLimits::ForCamera(config_.max_range_m, config_.pinhole.pixel_noise_px));
   if (!pose) return std::nullopt;
   return MarkerDetection{marker.id, *pose};
 }

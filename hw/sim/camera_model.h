@@ -13,8 +13,10 @@
 // of view and the image width, square pixels, principal point at the image centre), each pixel
 // gets N(0, σ_px²) noise, the marker is detected only when all corners fall inside the image and
 // its image perimeter is at least min_perimeter_rate × the larger image side, and its pose is
-// solved from the noisy corners (planar_pnp.h). The error then grows with distance and obliquity
-// by itself, as the thesis notes ("dependent on the distance").
+// solved from the noisy corners (planar_pnp.h: IPPE's two candidates, the lower-error one; not
+// detected when that one lies beyond 2 × max_range_m or reprojects worse than 3 σ_px). The error
+// then grows with distance and obliquity by itself, as the thesis notes ("dependent on the
+// distance").
 #pragma once
 
 #include <Eigen/Geometry>

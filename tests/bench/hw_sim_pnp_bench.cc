@@ -34,8 +34,8 @@ std::vector<std::array<Eigen::Vector2d, 4>> NoisyViews(const PinholeIntrinsics& 
                      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
                         .toRotationMatrix();
     const double z = random.Uniform(0.5, 3.0);
-    pose.translation() = Eigen::Vector3d(random.Uniform(-0.3, 0.3) * z,
-                                         random.Uniform(-0.3, 0.3) * z, z);
+    pose.translation() =
+        Eigen::Vector3d(random.Uniform(-0.3, 0.3) * z, random.Uniform(-0.3, 0.3) * z, z);
     std::array<Eigen::Vector2d, 4> pixels;
     for (int i = 0; i < 4; ++i) {
       pixels[i] = *k.Project(pose * corners[i]) +

@@ -57,9 +57,8 @@ std::optional<Eigen::Matrix3d> Homography(const std::array<Eigen::Vector2d, 4>& 
     a.row(2 * i + 1) << 0.0, 0.0, 0.0, x, y, 1.0, -q.y() * x, -q.y() * y;
     b.segment<2>(2 * i) = q;
   }
-  const Eigen::FullPivLU<Eigen::Matrix<double, 8, 8>> lu(a);
-  if (!lu.isInvertible()) return std::nullopt;
-  const Eigen::Matrix<double, 8, 1> h = lu.solve(b);
+  // Partial pivoting: a singular system gives a non-finite or singular H, rejected below.
+  const Eigen::Matrix<double, 8, 1> h = a.partialPivLu().solve(b);
   Eigen::Matrix3d normalised;
   normalised << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
   // Three collinear corners still give a solvable system, with a singular homography.
@@ -172,22 +171,38 @@ PlanarPoseCandidate Refine(Eigen::Isometry3d pose, const Corners& corners, const
     return PlanarPoseCandidate{pose, std::numeric_limits<double>::infinity(), false};
   }
   for (int iteration = 0; iteration < kRefineIterations; ++iteration) {
-    const Eigen::Matrix<double, 6, 1> delta =
-        (current.jacobian.transpose() * current.jacobian)
-            .ldlt()
-            .solve(-current.jacobian.transpose() * current.residual);
+    // Normal equations (coefficient-wise products: Eigen's GEMM path costs more at this size).
+    const Eigen::Matrix<double, 6, 6> normal =
+        current.jacobian.transpose().lazyProduct(current.jacobian);
+    const Eigen::Matrix<double, 6, 1> gradient =
+        current.jacobian.transpose().lazyProduct(current.residual);
+    const Eigen::LLT<Eigen::Matrix<double, 6, 6>> cholesky(normal);
+    if (cholesky.info() != Eigen::Success) break;
+    const Eigen::Matrix<double, 6, 1> delta = cholesky.solve(-gradient);
     if (!delta.allFinite()) break;
-    Eigen::Isometry3d next = pose;
-    const double angle = delta.head<3>().norm();
-    if (angle > 0.0) {
-      next.linear() =
-          Eigen::AngleAxisd(angle, delta.head<3>() / angle).toRotationMatrix() * pose.linear();
+    // The step, halved up to four times until it lowers the error (the far small marker's
+    // error surface is a long flat valley in which a full step can overshoot).
+    bool lowered = false;
+    bool converged = false;  // the error fell by less than a part in 10^9
+    double scale = 1.0;
+    for (int halving = 0; halving < 5 && !lowered; ++halving, scale *= 0.5) {
+      const Eigen::Matrix<double, 6, 1> step = scale * delta;
+      Eigen::Isometry3d next = pose;
+      const double angle = step.head<3>().norm();
+      if (angle > 0.0) {
+        next.linear() =
+            Eigen::AngleAxisd(angle, step.head<3>() / angle).toRotationMatrix() * pose.linear();
+      }
+      next.translation() += step.tail<3>();
+      Reprojection trial = Reproject(next, corners, pixels, k);
+      if (trial.in_front && trial.residual.squaredNorm() < current.residual.squaredNorm()) {
+        converged = trial.residual.squaredNorm() > (1.0 - 1e-9) * current.residual.squaredNorm();
+        pose = next;
+        current = std::move(trial);
+        lowered = true;
+      }
     }
-    next.translation() += delta.tail<3>();
-    const Reprojection trial = Reproject(next, corners, pixels, k);
-    if (!trial.in_front || !(trial.residual.squaredNorm() < current.residual.squaredNorm())) break;
-    pose = next;
-    current = trial;
+    if (!lowered || converged || delta.norm() < 1e-10) break;
   }
   return PlanarPoseCandidate{pose, std::sqrt(current.residual.squaredNorm() / 4.0), true};
 }

@@ -2,16 +2,15 @@
 // our own solve with Eigen rather than OpenCV's calib3d (four points of a known square are all it
 // needs, and it keeps OpenCV out of the simulated build):
 //  1. the homography from the marker plane to normalised image coordinates, exact through the
-//     four corners: an 8x8 linear solve (fixed-size LU) on Hartley-normalised points, with
-//     H(2,2) = 1 (not 0 while the marker centre is in front of the camera);
+//     four corners: an 8x8 linear solve (fixed-size LU, partial pivoting) on Hartley-normalised
+//     points, with H(2,2) = 1 (not 0 while the marker centre is in front of the camera);
 //  2. IPPE (Collins & Bartoli 2014, "Infinitesimal Plane-Based Pose Estimation", IJCV 109):
 //     from the homography's value v and Jacobian J at the marker centre, the two rotations that
 //     a plane seen through J allows in closed form (R = R_v [R22 ±c; ±bᵀ a], R_v turning the
 //     optical axis onto the centre's ray), each with the translation that best fits the four
 //     corners for that rotation (linear least squares in normalised coordinates);
-//  3. each candidate refined by at most kRefineIterations Gauss-Newton steps on the pixel
-//     reprojection error (analytic Jacobian, six pose parameters, a step kept only when it lowers
-//     the error).
+//  3. each candidate refined by Gauss-Newton on the pixel reprojection error (analytic
+//     Jacobian, six pose parameters, step halving; kRefineIterations below).
 // A planar pose is ambiguous: the two candidates are the two local minima of the reprojection
 // error (a mirror tilt of the marker about the viewing ray), nearly equal for a small, far or
 // frontal marker. The old solver (a DLT homography, SVD, and Gauss-Newton from the homography's
@@ -52,9 +51,13 @@ struct PinholeIntrinsics {
 // (+h, +h), (−h, +h), (−h, −h), (+h, −h), h = size / 2.
 std::array<Eigen::Vector3d, 4> MarkerCorners(double size_m);
 
-// Gauss-Newton steps per IPPE candidate (step 3 above): two reach the minimum to ~1e-12 from
-// IPPE's first-order start for the camera's markers; the third is a margin.
-inline constexpr int kRefineIterations = 3;
+// Gauss-Newton steps per IPPE candidate at most (step 3 above); a step is halved up to four
+// times until it lowers the error, and the refinement stops when none does, the error fell by
+// less than a part in 10^9, or the step is below 1e-10 (rad, m). IPPE's start is exact on
+// noise-free corners. With 0.3 px noise on a 5 cm marker 3 plain steps left ~3 % of candidates
+// more than 1e-6 from their minimum; and in a few % of such views the two candidates descend
+// into one minimum (the valley between the mirror poses is flat and, with noise, can merge).
+inline constexpr int kRefineIterations = 10;
 
 struct PlanarPoseCandidate {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // marker in the camera frame

@@ -59,12 +59,8 @@ std::string Summary(const TrialResult& result) {
   return out.str();
 }
 
-// The seed of the fault-free trial and of the fault trials that need its first picks. Seed 2:
-// since arm_extend goes through the Cartesian controller (issue 16) the arm's path differs, and
-// seed 1 now meets the planar-PnP ambiguity of docs/plant.md (package 4's marker seen obliquely
-// from home puts the pre-pick standoff ~30 cm off; the retries run out, 0/4), a failure
-// fault-free trials have (3/32 in docs/plant.md's campaign).
-constexpr std::uint64_t kPickSeed = 2;
+// The seed of the fault-free trial and of the fault trials that need its first picks.
+constexpr std::uint64_t kPickSeed = 1;
 
 TEST(PickPlaceTrial, FaultFreeTrialPlacesEveryPackageInItsOwnSlot) {
   auto loaded = Load();

@@ -23,7 +23,7 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 perf record -q -F 1999 --call-graph dwarf,16384 -o "$work/perf.data" \
   "$sortie" run "$here/missions/pick_place.mission" --seed 1 --db "$work/trial.db" "$@" \
-  >/dev/null 2>"$work/run.err" || { cat "$work/run.err"; exit 1; }
+  >/dev/null 2>"$work/run.err" || [ $? -eq 1 ] || { cat "$work/run.err"; exit 1; }  # 1: the mission failed
 perf report -i "$work/perf.data" --children --sort symbol -g none --stdio 2>/dev/null \
   | awk '/%/ { share = $1; sub(/%/, "", share); $1 = ""; $2 = ""; $3 = ""; print share "\t" $0 }' \
   >"$work/children.txt"
@@ -53,6 +53,7 @@ printf 'world plant (Simulation)   %5.1f %%\n' "$(sum "$world_step" "-$physics")
 printf 'plant drivers (hw/sim)     %5.1f %%\n' "$(sum "$hardware" "-$world_step" "-$after")"
 printf 'sensors (hw/sim)           %5.1f %%\n' "$after"
 printf '  of which camera          %5.1f %%\n' "$(share 'sortie::hw::sim::SimTracker::AfterStep')"
+printf '    of which planar PnP    %5.1f %%\n' "$(share 'sortie::hw::sim::SolvePlanarPnp')"
 printf 'controllers                %5.1f %%\n' "$controllers"
 printf 'behaviours + engine        %5.1f %%\n' "$behaviours"
 printf 'trace + samples + database %5.1f %%\n' "$trace_db"

@@ -179,9 +179,11 @@ const std::vector<Rule>& Rules() {
        true,
        false,
        false,
-       "hw/mavlink -> hw's interfaces, controllers, Boost.Asio, OpenSSL",
+       "hw/mavlink -> hw's interfaces, controllers, Boost.Asio, OpenSSL, POSIX poll",
        {},
-       {"boost/asio", "openssl/"}},
+       // poll.h: a receive waits on the socket's descriptor without touching the Asio object
+       // that the setpoint sender thread sends on (hw/mavlink/transport.cc).
+       {"boost/asio", "openssl/", "poll.h"}},
       // Issue 19: the real arm, gripper and camera drivers (never world/ or hw/sim/).
       {"hw/dynamixel",
        {"base/", "hw/", "controllers/"},

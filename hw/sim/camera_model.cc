@@ -129,17 +129,10 @@ std::optional<MarkerDetection> CameraModel::ObservePinhole(const Eigen::Isometry
   }
   // A pose beyond twice the detection range, or whose corners reproject worse than 3 σ_px, is a
   // wrong solve, not a detection (planar_pnp.h).
-  const std::uint64_t frame = next_frame_index_;
-  std::optional<Eigen::Quaterniond> prior;
-  const auto track = tracks_.find(marker.id);
-  if (track != tracks_.end() && frame - track->second.frame <= kTrackFrames) {
-    prior = track->second.orientation;
-  }
   const std::optional<Eigen::Isometry3d> pose = SolvePlanarPnp(
       pixels, marker.size_m, k,
-      PlanarPnpLimits::ForCamera(config_.max_range_m, config_.pinhole.pixel_noise_px), prior);
+      PlanarPnpLimits::ForCamera(config_.max_range_m, config_.pinhole.pixel_noise_px));
   if (!pose) return std::nullopt;
-  tracks_[marker.id] = Track{Eigen::Quaterniond(pose->linear()), frame};
   return MarkerDetection{marker.id, *pose};
 }
 

@@ -14,11 +14,7 @@
 // gets N(0, σ_px²) noise, the marker is detected only when all corners fall inside the image and
 // its image perimeter is at least min_perimeter_rate × the larger image side, and its pose is
 // solved from the noisy corners (planar_pnp.h: IPPE's two candidates, the lower-error one; not
-// detected when that one lies beyond 2 × max_range_m or reprojects worse than 3 σ_px). A marker
-// reported within the last kTrackFrames frames is a track: of the two candidates that both pass
-// those limits, the one nearer its last orientation is reported, so a far marker's pose does not
-// flip between the mirror solutions from frame to frame (a detector tracking its markers, as
-// ArUco's pose trackers do with the previous pose). The error
+// detected when that one lies beyond 2 × max_range_m or reprojects worse than 3 σ_px). The error
 // then grows with distance and obliquity by itself, as the thesis notes ("dependent on the
 // distance").
 #pragma once
@@ -26,7 +22,6 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <optional>
 #include <span>
 #include <vector>
@@ -71,9 +66,6 @@ using LineOfSightFunction = std::function<bool(const Eigen::Vector3d&, const Eig
 
 class CameraModel {
  public:
-  // Frames (at rate_hz) a reported orientation stays the prior of its marker's next solve.
-  static constexpr std::uint64_t kTrackFrames = 5;
-
   CameraModel(CameraConfig config, std::uint64_t seed);
 
   // True (once) when a frame is due at `time_s`: every 1/rate_hz from t = 0.
@@ -98,13 +90,6 @@ class CameraModel {
   CameraConfig config_;
   RandomStream random_;
   std::uint64_t next_frame_index_ = 0;
-  // Pinhole mode: the orientation last reported per marker id and the frame it was reported in,
-  // the prior that keeps a track on its branch of the planar ambiguity (planar_pnp.h).
-  struct Track {
-    Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-    std::uint64_t frame = 0;
-  };
-  std::map<int, Track> tracks_;
 };
 
 }  // namespace sortie::hw::sim

@@ -247,24 +247,16 @@ std::optional<PlanarPoseCandidates> SolvePlanarPnpCandidates(const Pixels& pixel
 
 std::optional<Eigen::Isometry3d> SolvePlanarPnp(const Pixels& pixels, double size_m,
                                                 const PinholeIntrinsics& k,
-                                                const PlanarPnpLimits& limits,
-                                                const std::optional<Eigen::Quaterniond>& prior) {
+                                                const PlanarPnpLimits& limits) {
   const std::optional<PlanarPoseCandidates> solved = SolvePlanarPnpCandidates(pixels, size_m, k);
   if (!solved) return std::nullopt;
-  const auto keeps_limits = [&](const PlanarPoseCandidate& candidate) {
-    const double distance = candidate.pose.translation().norm();
-    return candidate.in_front && distance >= limits.min_distance_m &&
-           distance <= limits.max_distance_m && candidate.rms_error_px <= limits.max_rms_px;
-  };
-  const PlanarPoseCandidate& best = solved->candidates[0];
-  const PlanarPoseCandidate& other = solved->candidates[1];
-  if (!keeps_limits(best)) return std::nullopt;
-  if (prior && keeps_limits(other) &&
-      prior->angularDistance(Eigen::Quaterniond(other.pose.linear())) <
-          prior->angularDistance(Eigen::Quaterniond(best.pose.linear()))) {
-    return other.pose;
+  const PlanarPoseCandidate& chosen = solved->candidates[0];
+  const double distance = chosen.pose.translation().norm();
+  if (!(distance >= limits.min_distance_m && distance <= limits.max_distance_m) ||
+      !(chosen.rms_error_px <= limits.max_rms_px)) {
+    return std::nullopt;
   }
-  return best.pose;
+  return chosen.pose;
 }
 
 }  // namespace sortie::hw::sim

@@ -88,17 +88,10 @@ struct PlanarPnpLimits {
   static PlanarPnpLimits ForCamera(double detection_range_m, double pixel_noise_px);
 };
 
-// The marker's pose in the camera frame, or nullopt when the input is degenerate or no candidate
-// in front of the camera keeps `limits`. Without a prior the lower-error candidate is chosen (and
-// must keep the limits). With `prior` (the marker's orientation in the camera frame as this
-// camera last reported it, a frame or a few ago), of the candidates that keep the limits (both
-// explain the corners within the noise gate) the one whose rotation is nearer the prior is
-// chosen: the mirror pose of a far marker wins on error about as often as the true one (noise
-// decides), so a track keeps its branch instead of flipping between the two every frame, until
-// its branch no longer explains the corners.
-std::optional<Eigen::Isometry3d> SolvePlanarPnp(
-    const std::array<Eigen::Vector2d, 4>& pixels, double size_m,
-    const PinholeIntrinsics& intrinsics, const PlanarPnpLimits& limits = {},
-    const std::optional<Eigen::Quaterniond>& prior = std::nullopt);
+// The marker's pose in the camera frame (the chosen candidate), or nullopt when the input is
+// degenerate or the chosen candidate breaks `limits`.
+std::optional<Eigen::Isometry3d> SolvePlanarPnp(const std::array<Eigen::Vector2d, 4>& pixels,
+                                                double size_m, const PinholeIntrinsics& intrinsics,
+                                                const PlanarPnpLimits& limits = {});
 
 }  // namespace sortie::hw::sim

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <optional>
 
 #include "hw/sim/ar_marker_tracker.h"
 
@@ -86,46 +85,6 @@ TEST(CameraModelTest, DetectedPoseIsInTheOpticalFrameWithNoiseGrowingWithDistanc
   };
   EXPECT_NEAR(spread_at(1.0), 0.001 + 0.004, 2e-4);
   EXPECT_NEAR(spread_at(3.0), 0.001 + 0.004 * 9.0, 1e-3);
-}
-
-// The planar ambiguity of a nearly frontal 5 cm marker at 1 m (planar_pnp.h): without a track the
-// noise picks the mirror pose about as often as the true one, so the reported orientation jumps
-// between them from frame to frame; a marker seen in the last frames keeps its branch (measured:
-// 35 jumps of more than 0.2 rad in 200 frames tracked, 101 untracked; the rest is the noise within
-// a branch). The two
-// cameras draw the same pixel noise (same seed, same calls); one sees a frame every 1/30 s (a
-// track), the other one every 1 s (each track expired), so the prior is the only difference.
-TEST(CameraModelTest, ATrackedMarkerKeepsItsBranchOfThePlanarAmbiguity) {
-  CameraConfig config;
-  config.pinhole.enabled = true;
-  config.pinhole.pixel_noise_px = 0.3;
-  constexpr double kJump = 0.2;  // rad, about twice the tilt: a change of branch
-  MarkerInWorld marker = MarkerAt(1.0, 0.1);
-  marker.size_m = 0.05;
-  marker.pose.linear() =
-      (Eigen::AngleAxisd(0.15, Eigen::Vector3d::UnitZ()) * marker.pose.linear()).eval();
-  auto orientation_jumps = [&](double frame_period_s) {
-    CameraModel camera(config, 4);
-    std::optional<Eigen::Quaterniond> last;
-    int jumps = 0;
-    int seen = 0;
-    for (int frame = 0; frame < 200; ++frame) {
-      EXPECT_TRUE(camera.FrameDue(frame * frame_period_s));
-      const std::vector<MarkerDetection> detections =
-          camera.Observe(CameraLookingAlongX(), std::span(&marker, 1), kClear);
-      if (detections.empty()) continue;
-      ++seen;
-      const Eigen::Quaterniond now(detections[0].pose_in_camera.linear());
-      if (last && last->angularDistance(now) > kJump) ++jumps;
-      last = now;
-    }
-    EXPECT_GE(seen, 190);
-    return jumps;
-  };
-  const int untracked = orientation_jumps(1.0);
-  const int tracked = orientation_jumps(1.0 / 30.0);
-  EXPECT_GT(untracked, 30) << "the view is not ambiguous enough to test the track";
-  EXPECT_LT(tracked, untracked / 2) << tracked << " jumps tracked, " << untracked << " untracked";
 }
 
 TEST(ArMarkerTrackerTest, ReportsAgeAndForgetsMarkersNotSeen) {

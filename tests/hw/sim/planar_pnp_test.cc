@@ -123,67 +123,6 @@ TEST(PlanarPnp, AFarFrontalMarkerHasTwoCandidatesAndTheLowerErrorOneIsChosen) {
   EXPECT_LT(mirror_chosen, 200);
 }
 
-// A track's prior keeps the branch: on the same 200 noisy views of the far frontal marker, with
-// the truth's orientation as the prior, the candidate nearer the truth is chosen whenever both
-// pass the limits, so the reported orientation no longer follows the noise to the mirror pose;
-// with the mirror's orientation as the prior, the mirror is kept instead.
-TEST(PlanarPnp, APriorOrientationChoosesTheNearerOfTwoCandidatesThatBothFitTheCorners) {
-  const PinholeIntrinsics k = PlantCamera();
-  const double size = 0.05;
-  const Eigen::Isometry3d truth =
-      FacingPose(0.15, Eigen::Vector3d(1.0, 0.3, 0.0), Eigen::Vector3d(0.2, -0.1, 2.5));
-  const PlanarPnpLimits limits = PlanarPnpLimits::ForCamera(4.0, 0.3);
-  RandomStream random(3, "planar_pnp_ambiguity");
-  int without_prior_far = 0;
-  int with_prior_far = 0;
-  int prior_changed_choice = 0;
-  for (int draw = 0; draw < 200; ++draw) {
-    std::array<Eigen::Vector2d, 4> pixels = Project(truth, size, k);
-    for (Eigen::Vector2d& p : pixels)
-      p += Eigen::Vector2d(random.Normal(0.0, 0.3), random.Normal(0.0, 0.3));
-    const std::optional<PlanarPoseCandidates> both = SolvePlanarPnpCandidates(pixels, size, k);
-    ASSERT_TRUE(both.has_value());
-    const Eigen::Isometry3d& first = both->candidates[0].pose;
-    const Eigen::Isometry3d& second = both->candidates[1].pose;
-    const Eigen::Isometry3d& nearer =
-        RotationAngle(first, truth) <= RotationAngle(second, truth) ? first : second;
-    const Eigen::Isometry3d& farther = &nearer == &first ? second : first;
-
-    const std::optional<Eigen::Isometry3d> plain = SolvePlanarPnp(pixels, size, k, limits);
-    const std::optional<Eigen::Isometry3d> tracked =
-        SolvePlanarPnp(pixels, size, k, limits, Eigen::Quaterniond(truth.linear()));
-    const std::optional<Eigen::Isometry3d> mirrored =
-        SolvePlanarPnp(pixels, size, k, limits, Eigen::Quaterniond(farther.linear()));
-    ASSERT_TRUE(plain && tracked && mirrored) << "draw " << draw;
-    EXPECT_TRUE(tracked->isApprox(nearer, 1e-12)) << "draw " << draw;
-    EXPECT_TRUE(mirrored->isApprox(farther, 1e-12)) << "draw " << draw;
-    if (RotationAngle(*plain, truth) > 0.1) ++without_prior_far;
-    if (RotationAngle(*tracked, truth) > 0.1) ++with_prior_far;
-    if (!plain->isApprox(*tracked, 1e-12)) ++prior_changed_choice;
-  }
-  EXPECT_GT(prior_changed_choice, 40);  // the noise alone picks the mirror often
-  EXPECT_LT(with_prior_far, without_prior_far);
-}
-
-// A prior cannot bring back a candidate that breaks the limits: the corners of a tilted marker
-// at 1 m leave the mirror pose far outside the noise gate, and the prior of the mirror changes
-// nothing.
-TEST(PlanarPnp, APriorNeverChoosesACandidateOutsideTheLimits) {
-  const PinholeIntrinsics k = PlantCamera();
-  const double size = 0.05;
-  const Eigen::Isometry3d truth =
-      FacingPose(0.6, Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.05, 0.0, 0.6));
-  const std::array<Eigen::Vector2d, 4> pixels = Project(truth, size, k);
-  const std::optional<PlanarPoseCandidates> both = SolvePlanarPnpCandidates(pixels, size, k);
-  ASSERT_TRUE(both.has_value());
-  const PlanarPnpLimits limits = PlanarPnpLimits::ForCamera(4.0, 0.3);
-  ASSERT_GT(both->candidates[1].rms_error_px, limits.max_rms_px);
-  const std::optional<Eigen::Isometry3d> chosen = SolvePlanarPnp(
-      pixels, size, k, limits, Eigen::Quaterniond(both->candidates[1].pose.linear()));
-  ASSERT_TRUE(chosen.has_value());
-  EXPECT_LT(RotationAngle(*chosen, truth), 1e-9);
-}
-
 // Views on which the old solver (DLT homography, SVD, Gauss-Newton from its decomposition; before
 // this file's IPPE) converged to a finite pose absurdly far away, as in docs/thesis_comparison.md
 // (1.8·10^9 m): found by running it on 45,207 seeded random views of the 5 cm package marker at

@@ -15,6 +15,7 @@
 #include "base/check.h"
 #include "world/aerodynamics.h"
 #include "world/free_flight.h"
+#include "world/surface_height.h"
 
 namespace sortie::world {
 namespace {
@@ -152,6 +153,10 @@ struct Simulation::Impl {
   Eigen::Isometry3d grip_in_forearm = Eigen::Isometry3d::Identity();
   Eigen::Vector2d motor_rate = Eigen::Vector2d::Zero();  // rad/s
   std::int64_t free_flight_steps = 0;
+
+  // The static world's solids for the analytic ground-effect height (world/surface_height.h).
+  std::unique_ptr<StaticSurfaces> static_surfaces;
+  mutable std::optional<ArmState> joints_cache;  // Joints() of the bodies' current state
 
   // Body poses relative to the quadrotor body for a given arm configuration.
   Eigen::Isometry3d UpperArmInBody(double shoulder) const {
@@ -341,6 +346,21 @@ struct Simulation::Impl {
     shoulder_target = shoulder;
     elbow_target = elbow;
     BuildFreeFlightModel();
+    BuildStaticSurfaces();
+  }
+
+  // The static bodies as solids for the analytic height, each with its Bullet shape's margin.
+  void BuildStaticSurfaces() {
+    std::vector<StaticSurfaces::Solid> solids;
+    for (std::size_t i = 0; i < statics.size(); ++i) {
+      solids.push_back(
+          {statics[i].shape, statics[i].pose, static_bodies[i]->getCollisionShape()->getMargin()});
+    }
+    if (octree && config.include_octomap) {
+      std::vector<StaticSurfaces::Solid> cells = StaticSurfaces::OctomapSolids(*octree);
+      solids.insert(solids.end(), cells.begin(), cells.end());
+    }
+    static_surfaces = std::make_unique<StaticSurfaces>(std::move(solids));
   }
 
   static FreeFlightLink LinkOf(const btRigidBody& rigid, const Eigen::Isometry3d& frame_at_zero,
@@ -487,7 +507,16 @@ struct Simulation::Impl {
     }
   }
 
+  // The joints as read from the bodies, evaluated once per state: the servos, the free-flight
+  // step and the drivers' read-backs (JointState, Configuration) all ask for them each step. A
+  // pure function of the bodies' transforms and velocities, so the cache changes no result; it
+  // is dropped wherever those change (Step, SetQuadrotorState).
   ArmState Joints() const {
+    if (!joints_cache) joints_cache = ReadJoints();
+    return *joints_cache;
+  }
+
+  ArmState ReadJoints() const {
     const Eigen::Matrix3d body_rotation = FromBullet(body->getWorldTransform()).linear();
     const Eigen::Matrix3d upper = FromBullet(upper_arm->getWorldTransform()).linear();
     const Eigen::Matrix3d fore = FromBullet(forearm->getWorldTransform()).linear();
@@ -679,10 +708,10 @@ struct Simulation::Impl {
     }
   }
 
-  // Height of the rotor plane (body centre) over the first surface straight below that is not
-  // the robot or the package it carries; +inf when nothing is within `range`.
-  double HeightOverSurface(double range) const {
-    const btVector3 from = body->getWorldTransform().getOrigin();
+  // Height of `from` over the first surface straight below it that is not the robot or the
+  // package it carries; +inf when nothing is within `range`. Bullet's ray test.
+  double HeightOverSurfaceByRay(const Eigen::Vector3d& from_point, double range) const {
+    const btVector3 from = ToBullet(from_point);
     const btVector3 to = from - btVector3(0, 0, range);
     struct Callback : btCollisionWorld::ClosestRayResultCallback {
       Callback(const btVector3& a, const btVector3& b, const btCollisionObject* carried)
@@ -700,6 +729,25 @@ struct Simulation::Impl {
     return callback.m_closestHitFraction * range;
   }
 
+  // The same analytically (world/surface_height.h): the static solids, then every package not
+  // carried as a box; the ray where a shape is not handled exactly or `from` lies in a solid.
+  SurfaceHeight HeightOverSurface(const Eigen::Vector3d& from, double range) const {
+    SurfaceLook look = static_surfaces->Look(from, range);
+    for (std::size_t i = 0; i < packages.size() && look.exact; ++i) {
+      if (attached && *attached == static_cast<int>(i)) continue;
+      const btTransform& transform = packages[i]->getWorldTransform();
+      const Eigen::Vector3d centre = FromBullet(transform.getOrigin());
+      const Eigen::Vector3d half = world.packages[i].HalfExtents();
+      // Beyond the package's bounding sphere the line cannot meet it.
+      if (std::hypot(from.x() - centre.x(), from.y() - centre.y()) > half.norm() + 1e-9) continue;
+      if (const auto span = BoxVerticalSpan(FromBullet(transform), half, from.x(), from.y())) {
+        FoldSpan(*span, from.z(), range, look);
+      }
+    }
+    if (look.exact) return {look.height, false};
+    return {HeightOverSurfaceByRay(from, range), true};
+  }
+
   // The plant's aerodynamics (world/plant.h) for this step: the thrust after ground effect and
   // the drag forces on the body; downwash forces on the packages are applied here.
   double ApplyAerodynamics() {
@@ -710,7 +758,7 @@ struct Simulation::Impl {
     aerodynamics.ground_effect_gain = 1.0;
     if (plant.ground_effect.enabled && thrust > 0.0) {
       aerodynamics.height_over_surface =
-          HeightOverSurface(8.0 * plant.ground_effect.rotor_radius_m);
+          HeightOverSurface(pose.translation(), 8.0 * plant.ground_effect.rotor_radius_m).height;
       aerodynamics.ground_effect_gain =
           GroundEffectGain(aerodynamics.height_over_surface, plant.ground_effect);
       applied_thrust *= aerodynamics.ground_effect_gain;
@@ -811,6 +859,7 @@ struct Simulation::Impl {
       const ScopedFlushDenormals flush;
       dynamics->stepSimulation(config.time_step, 0, config.time_step);
     }
+    joints_cache.reset();
     ++steps;
     acceleration = FromBullet((body->getLinearVelocity() - velocity_before) / config.time_step);
     CheckMagnet();
@@ -921,6 +970,7 @@ void Simulation::SetQuadrotorState(const BodyState& state) {
     rigid->setAngularVelocity(ToBullet(state.angular_velocity));
     rigid->activate(true);
   }
+  impl.joints_cache.reset();
   (void)joints;
 }
 
@@ -1103,6 +1153,14 @@ std::vector<Contact> Simulation::Contacts() const {
 }
 
 CrashInfo Simulation::Crash() const { return impl_->crash; }
+
+SurfaceHeight Simulation::HeightOverSurface(const Eigen::Vector3d& from, double range) const {
+  return impl_->HeightOverSurface(from, range);
+}
+
+double Simulation::HeightOverSurfaceByRay(const Eigen::Vector3d& from, double range) const {
+  return impl_->HeightOverSurfaceByRay(from, range);
+}
 
 std::uint64_t Simulation::StateHash() const {
   std::uint64_t hash = 14695981039346656037ull;

@@ -104,6 +104,12 @@ struct RayHit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
 };
 
+// The height of a point over the first surface below it (the ground effect's height).
+struct SurfaceHeight {
+  double height = 0.0;  // m; +inf when no surface is within the range
+  bool by_ray = false;  // false: computed analytically; true: by Bullet's ray test
+};
+
 struct Contact {
   BodyKind kind_a = BodyKind::kNone, kind_b = BodyKind::kNone;
   int index_a = -1, index_b = -1;
@@ -199,6 +205,15 @@ class Simulation {
   // target itself (the marker lies on its package's surface).
   bool LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
                    double tolerance = 0.01) const;
+
+  // From `from` (world) straight down to the first surface within `range` m that is not the
+  // robot or the package it carries: the ground effect's height (world/plant.h), every step.
+  // Analytic (world/surface_height.h: the static world's boxes and vertical cylinders, the
+  // OctoMap's cells, the packages) where it can be, else Bullet's ray test; the two agree within
+  // 1e-9 m (SurfaceHeightTest.*, tests/world/surface_height_test.cc).
+  SurfaceHeight HeightOverSurface(const Eigen::Vector3d& from, double range) const;
+  // The same by Bullet's ray test alone (the reference the analytic height is tested against).
+  double HeightOverSurfaceByRay(const Eigen::Vector3d& from, double range) const;
 
   // Contacts of the last step (pairs with at least one dynamic body), and the first crash.
   std::vector<Contact> Contacts() const;

@@ -50,9 +50,10 @@ struct SimulationConfig {
   // one where every package not carried sleeps, no contact point touches the robot, and the
   // robot's bounding box, grown by Bullet's contact threshold, its motion over the step and
   // free_flight_margin, overlaps no other body's. The state stays in Bullet's bodies, so ray
-  // casts, contacts and the hash see it; Bullet steps whenever the test fails. Off by default
-  // until the seeded trial tests it moves are re-baselined (docs/performance.md).
-  bool free_flight = false;
+  // casts, contacts and the hash see it; Bullet steps whenever the test fails. On by default:
+  // closer to a converged solver than Bullet's 20 iterations (tests/app/trials/
+  // physics_accuracy_test.cc) and ~1.5x faster a trial (docs/performance.md).
+  bool free_flight = true;
   double free_flight_margin = 0.05;  // m
 };
 

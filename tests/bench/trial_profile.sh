@@ -2,9 +2,10 @@
 # Where one trial's CPU time goes (issue 22): perf samples one `sortie run` trial (pick_place,
 # seed 1, no faults, samples at 50 Hz, its database written) with DWARF call graphs, and the
 # shares of the trial's parts are read from the inclusive ("children") profile:
-#   physics        Bullet's btDiscreteDynamicsWorld::stepSimulation
+#   physics        Bullet's btDiscreteDynamicsWorld::stepSimulation, and the analytic
+#                  free-flight step (world/free_flight.h) in the steps that fly it
 #   world plant    world::Simulation's own step (aerodynamics, magnet, plate switch, crash
-#                  check) without Bullet's step
+#                  check, the free-flight test) without either physics step
 #   plant drivers  hw/sim's actuation before the step (autopilot attitude loop and motors, servos,
 #                  magnets), turbulence and the fault injector's per-step work
 #   sensors        hw/sim after the step: IMU and battery (autopilot), motion capture, camera
@@ -36,6 +37,7 @@ share() {
 sum() { awk -v list="$*" 'BEGIN { n = split(list, v, " "); s = 0; for (i = 1; i <= n; ++i) s += v[i]; printf "%.1f", s }'; }
 behaviours_symbol='sortie::dsl::Engine::Tick'
 physics=$(share 'btDiscreteDynamicsWorld::stepSimulation')
+free_flight=$(share 'sortie::world::Simulation::Impl::FreeFlightStep')
 world_step=$(share 'sortie::world::Simulation::Impl::Step')
 hardware=$(share 'sortie::hw::sim::SimHardware::Step')
 after=$(sum "$(share 'sortie::hw::sim::SimAutopilot::AfterStep')" \
@@ -49,7 +51,8 @@ trace_db=$(sum "$(share 'sortie::app::SampleRecorder::Record')" \
   "$(share 'sortie::app::TrialDatabase::WriteTrial')" \
   "$(share 'sortie::app::TrialTraceBuffer::Record')")
 printf 'physics (Bullet step)      %5.1f %%\n' "$physics"
-printf 'world plant (Simulation)   %5.1f %%\n' "$(sum "$world_step" "-$physics")"
+printf 'physics (free-flight step) %5.1f %%\n' "$free_flight"
+printf 'world plant (Simulation)   %5.1f %%\n' "$(sum "$world_step" "-$physics" "-$free_flight")"
 printf 'plant drivers (hw/sim)     %5.1f %%\n' "$(sum "$hardware" "-$world_step" "-$after")"
 printf 'sensors (hw/sim)           %5.1f %%\n' "$after"
 printf '  of which camera          %5.1f %%\n' "$(share 'sortie::hw::sim::SimTracker::AfterStep')"

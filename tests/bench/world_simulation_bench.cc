@@ -6,6 +6,7 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -104,6 +105,32 @@ void BM_WarehouseStepFreeFlight(benchmark::State& state) {
 BENCHMARK(BM_WarehouseStepFreeFlight);
 
 // The same with every package awake (sleeping disabled): the worst case.
+// The ground effect's height (Simulation::HeightOverSurface, every step of a trial with the
+// realistic plant): analytic (0) or by Bullet's ray test (1), from seeded points over the room
+// at the heights the vehicle flies, 8 rotor radii of range.
+void BM_HeightOverSurface(benchmark::State& state) {
+  const WorldDescription world = Warehouse();
+  const Simulation sim(world);
+  std::vector<Eigen::Vector3d> points;
+  std::uint64_t seed = 22;
+  const auto unit = [&seed] {  // a fixed LCG: the same points every run
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  for (int i = 0; i < 1024; ++i) {
+    points.emplace_back(-2.8 + 5.6 * unit(), -2.8 + 5.6 * unit(), 0.2 + 1.8 * unit());
+  }
+  const bool by_ray = state.range(0) != 0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d& point = points[i++ % points.size()];
+    const double height =
+        by_ray ? sim.HeightOverSurfaceByRay(point, 0.8) : sim.HeightOverSurface(point, 0.8).height;
+    benchmark::DoNotOptimize(height);
+  }
+}
+BENCHMARK(BM_HeightOverSurface)->ArgName("by_ray")->Arg(0)->Arg(1);
+
 void BM_WarehouseStepNoSleeping(benchmark::State& state) {
   WorldDescription world = Warehouse();
   world.start_pose = MakePose({-1.0, 0.0, 1.2});

@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <numbers>
 
@@ -382,6 +383,38 @@ TEST(FreeFlightTest, BetweenOctomapCellsTheRobotFliesAnalyticallyAndBesideThemBu
   const std::int64_t before = sim.free_flight_steps();
   hold.Hold(sim, {1.4, 0.0, 1.0}, 0.1);
   EXPECT_EQ(sim.free_flight_steps(), before);
+}
+
+// A carried package: the magnet snaps its plate flush against the gripper face, so Bullet keeps a
+// contact between the two besides the fixed constraint, and the magnet's load (world/plant.h)
+// is the constraint's share of the package's wrench: the face contact carries the rest, a split
+// of a statically indeterminate support that the iterative solver's iterations decide. Free
+// flight, with the package rigid on the forearm, has only the whole wrench (measured with this
+// carry, a step where both fly it: steady hover 6.2 N from free flight against 3.4 N from
+// Bullet's constraint, a sideways start 15 N against 57 N). So the contact keeps a carry on
+// Bullet: free flight never flies a package pressed against the gripper, and the magnet's
+// pull-offs stay the plant model's (docs/performance.md).
+TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
+  const WorldDescription world = IdealWarehouse();
+  Simulation sim(world, FreeFlight(), 0.0, 0.0);
+  HoldController hold;
+  hold.FlyTo(sim, {-1.0, 0.0, 1.2}, 0.8, 2.5);  // Bullet near the floor, then flying
+  const std::int64_t flying = sim.free_flight_steps();
+  EXPECT_GT(flying, 1000);
+  // Package 0's plate flush on the gripper face (the plate's normal against the face's).
+  const Eigen::Isometry3d effector = sim.EndEffectorPose();
+  Eigen::Isometry3d plate = effector;
+  plate.linear() =
+      effector.linear() * Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX());
+  sim.SetPackagePose(0, plate * world.packages[0].plate_in_package.inverse());
+  sim.SetMagnetHoldingForce(1000.0);  // never pulls off
+  sim.SetGripperEngaged(true);
+  hold.Hold(sim, {-1.0, 0.0, 1.2}, 0.3);
+  hold.Hold(sim, {-1.0, 0.0, 1.7}, 1.0);
+  ASSERT_EQ(sim.Gripper().attached_package, 0);
+  EXPECT_GT(sim.Magnet().demand, 1.0);
+  EXPECT_FALSE(sim.Crash().crashed);
+  EXPECT_EQ(sim.free_flight_steps(), flying);
 }
 
 }  // namespace

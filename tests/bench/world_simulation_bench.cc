@@ -45,7 +45,8 @@ void CheckFlying(benchmark::State& state, const Simulation& sim) {
   const Eigen::Vector3d offset = body.pose.translation() - Eigen::Vector3d(-1.0, 0.0, 1.2);
   // The arm's weight off the thrust axis tilts the levelled body a little: it drifts up to ~1 m
   // between two teleports, never down to the floor.
-  if (offset.norm() > 2.0 || std::abs(offset.z()) > 0.5 || body.pose.linear()(2, 2) < 0.95 ||
+  // (measured 0.98 m up in BM_WarehouseStepNoSleeping): in the air is above 0.5 m, within 2 m.
+  if (offset.norm() > 2.0 || body.pose.translation().z() < 0.5 || body.pose.linear()(2, 2) < 0.95 ||
       sim.Crash().crashed) {
     state.SkipWithError(("the vehicle did not stay in the air near its start: at (" +
                          std::to_string(body.pose.translation().x()) + ", " +

@@ -9,9 +9,11 @@
 //   once on enter Hovering StartPicking       # the first entry only
 //
 // Units are the mission language's (dsl/parser.h FindUnit: m, cm, mm, s, ms, min, Hz, %, rad,
-// deg, ...), converted to SI. A syntax error is reported when the script is read; an event the
-// mission does not declare, or with missing, unknown or mistyped arguments, is refused when it
-// is due: Engine::RefuseOperatorEvent records kOperatorRefused with the reason and the run goes on.
+// deg, ...), converted to SI. A syntax error is reported when the script is read; CheckEventScript
+// finds a state or event the mission does not have, or arguments that do not match (the checker
+// runs it on an `operator` section, `sortie run` on an `--events` file, both before anything
+// runs). A call posted unchecked (PostEventCall) that does not match is refused when it is due:
+// Engine::RefuseOperatorEvent records kOperatorRefused with the reason and the run goes on.
 #pragma once
 
 #include <optional>

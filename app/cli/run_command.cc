@@ -269,6 +269,18 @@ int RunCommand(const CommandContext& context) {
       return kExitUsage;
     }
   }
+  // The operator's script, checked against the mission (a state or event it does not have, or
+  // arguments that do not match, exit 2 with FILE:LINE: CODE) before anything is compiled, flown
+  // or run. RunOnHardware reads it again for its own rule (no script unless one is given).
+  std::optional<dsl::EventScript> operator_script;
+  {
+    std::string error;
+    operator_script = UnattendedOperatorScript(*loaded.check.result.model, events_path, &error);
+    if (!operator_script) {
+      context.err << "sortie run: " << error << "\n";
+      return kExitUsage;
+    }
+  }
   // --engine msm for a mission not compiled in: its machine is compiled (or taken from the
   // cache) now, once for every worker, and a failure exits 2 before any trial.
   if (*engine == EngineKind::kMsm) {
@@ -302,15 +314,7 @@ int RunCommand(const CommandContext& context) {
                 << values["samples"].as<std::string>() << "'\n";
     return kExitUsage;
   }
-  {
-    std::string error;
-    auto script = UnattendedOperatorScript(*setup.model, events_path, &error);
-    if (!script) {
-      context.err << "sortie run: " << error << "\n";
-      return kExitUsage;
-    }
-    setup.operator_script = std::move(*script);
-  }
+  setup.operator_script = std::move(*operator_script);
   std::optional<MonitorAddress> monitor_address;
   if (values.count("monitor")) {
     std::string error;

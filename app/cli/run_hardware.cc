@@ -1,11 +1,12 @@
 // `sortie run MISSION --hardware robot.toml` (issues 18, 19): the mission flown on the drivers of
 // a hardware configuration, on the wall clock, logged to the trial database as a hardware trial.
 //
-// Before anything arms, in order, each exit 2 with its reason: the configuration (file:line:col),
-// options that make no sense on hardware, the mission's W005 lint as an error (an airborne state
-// with no path to a safe state under abort), the override event against the mission, the
-// operator script, the database, the autopilot's endpoint and heartbeat within
-// connect_timeout_s, the arming checks, and the arm and gripper on their servo bus.
+// Before anything arms, in order, each exit 2 with its reason: the operator script checked against
+// the mission (by `sortie run`, before it calls RunOnHardware), the configuration
+// (file:line:col), options that make no sense on hardware, the mission's W005 lint as an error
+// (an airborne state with no path to a safe state under abort), the override event against the
+// mission, the database, the autopilot's endpoint and heartbeat within connect_timeout_s, the
+// arming checks, and the arm and gripper on their servo bus.
 //
 // Then the trial (app/hardware/hardware_trial.h), its trace printed as it happens (so --trace
 // changes nothing on hardware). Ctrl-C (SIGINT) or SIGTERM: the mission's abort

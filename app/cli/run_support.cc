@@ -128,19 +128,32 @@ bool LoadRun(const std::string& mission_path, const std::string& world_override,
   return true;
 }
 
-std::optional<dsl::EventScript> LoadEventScript(const std::string& path, std::string* error) {
+std::optional<dsl::EventScript> LoadEventScript(const dsl::MissionModel& model,
+                                                const std::string& path, std::string* error) {
   const auto text = ReadWholeFile(path);
   if (!text) {
     *error = path + ": cannot read the event script";
     return std::nullopt;
   }
-  return dsl::ParseEventScript(*text, path, error);
+  std::optional<dsl::EventScript> script = dsl::ParseEventScript(*text, path, error);
+  if (!script) return std::nullopt;
+  // The checker's own check of an `operator` section: a state or event the mission does not
+  // have, or arguments that do not match, is refused now, not silently never (or only at run
+  // time) played.
+  const std::vector<dsl::ScriptProblem> problems = dsl::CheckEventScript(model, *script);
+  if (problems.empty()) return script;
+  error->clear();
+  for (const dsl::ScriptProblem& problem : problems) {
+    *error += (error->empty() ? "" : "\n") + path + ":" + std::to_string(problem.line) + ": " +
+              problem.code + " " + problem.message + " (" + problem.hint + ")";
+  }
+  return std::nullopt;
 }
 
 std::optional<dsl::EventScript> UnattendedOperatorScript(const dsl::MissionModel& model,
                                                          const std::string& events_path,
                                                          std::string* error) {
-  if (!events_path.empty()) return LoadEventScript(events_path, error);
+  if (!events_path.empty()) return LoadEventScript(model, events_path, error);
   if (model.operator_declared) {
     const std::string where =
         model.operator_location.file.empty() ? "<operator section>" : model.operator_location.file;

@@ -66,13 +66,17 @@ int RunOnHardware(const std::string& hardware_path, const std::string& mission_p
                   const LoadedRun& loaded, const boost::program_options::variables_map& values,
                   const CommandContext& context);
 
-// Reads an operator event script (dsl/event_script.h); nullopt with "FILE:LINE: reason".
-std::optional<dsl::EventScript> LoadEventScript(const std::string& path, std::string* error);
+// Reads an operator event script (dsl/event_script.h) and checks it against `model`
+// (dsl::CheckEventScript). nullopt with "FILE:LINE: reason" for a script that does not parse, or
+// one "FILE:LINE: CODE message (hint)" line per problem (E010 an unknown state, E011 an
+// undeclared event, E043 arguments that do not match) for one the mission cannot play.
+std::optional<dsl::EventScript> LoadEventScript(const dsl::MissionModel& model,
+                                                const std::string& path, std::string* error);
 
 // The operator of an unattended run, in this order: the `--events` script (`events_path` not
-// empty), else the mission's `operator` section (MissionModel::operator_declared), else none
-// (an empty script: an unattended trial sends no operator event). nullopt with "FILE:LINE:
-// reason" for a script that does not parse.
+// empty; LoadEventScript), else the mission's `operator` section (MissionModel::operator_declared,
+// checked by the checker), else none (an empty script: an unattended trial sends no operator
+// event). nullopt with the reason for a script that does not parse or does not fit the mission.
 std::optional<dsl::EventScript> UnattendedOperatorScript(const dsl::MissionModel& model,
                                                          const std::string& events_path,
                                                          std::string* error);

@@ -193,7 +193,11 @@ TEST(KnownDefects, AHugeOneLineMissionEchoesABoundedExcerpt) {
   }
 }
 
-TEST(KnownDefects, EventScriptsAreCheckedAtLoad) {
+// What an event script is checked for before anything runs: its syntax (ParseEventScript) and, with
+// its lines, what the mission cannot play (CheckEventScript). That `sortie run --events` runs both
+// when it reads the file, and exits 2, is RunCommandTest.
+// AnEventScriptTheMissionCannotPlayIsRefusedWithFileLineAndCodeBeforeAnyTrial (tests/app/cli).
+TEST(KnownDefects, EventScriptSyntaxAndMissionProblemsAreFoundWithTheirLines) {
   std::string error;
   EXPECT_FALSE(ParseEventScript("on enter Hovering after -1 s Land\n", "e.events", &error));
   EXPECT_NE(error.find("e.events:1:"), std::string::npos) << error;

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -181,6 +183,67 @@ TEST_F(RunCommandTest, UnreadableEventScriptIsAnInputError) {
   const CliResult r = RunCli({kMission, "--events", (dir_ / "none.events").string(), "--db", Db()});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("none.events"), std::string::npos) << r.err;
+}
+
+// An `--events` script is checked against the mission when it is read, as an `operator` section
+// is: a state the mission does not have used to be accepted and never fire, an undeclared event to
+// be refused only when due (and, without a mission argument, in every trial of the 101-trial
+// default campaign, exit 1). Each problem is reported as FILE:LINE: CODE, exit 2, before any
+// trial runs or anything is written.
+TEST_F(RunCommandTest,
+       AnEventScriptTheMissionCannotPlayIsRefusedWithFileLineAndCodeBeforeAnyTrial) {
+  const std::string state = Write("state.events", "# the operator\non enter Nowhere Takeoff\n");
+  const CliResult unknown_state = RunCli({kMission, "--events", state, "--db", Db()});
+  EXPECT_EQ(unknown_state.code, kExitUsage) << unknown_state.out << unknown_state.err;
+  EXPECT_NE(unknown_state.err.find(state + ":2: E010 unknown state 'Nowhere'"), std::string::npos)
+      << unknown_state.err;
+  EXPECT_FALSE(fs::exists(Db()));
+
+  const std::string event =
+      Write("event.events", "at 0.5 s Takeoff\nat 1 s NoSuchEvent\nat 2 s PackageFound(id: 1 m)\n");
+  const CliResult unknown_event = RunCli({kMission, "--events", event, "--db", Db()});
+  EXPECT_EQ(unknown_event.code, kExitUsage) << unknown_event.out << unknown_event.err;
+  EXPECT_NE(unknown_event.err.find(event + ":2: E011 unknown event 'NoSuchEvent'"),
+            std::string::npos)
+      << unknown_event.err;
+  EXPECT_NE(unknown_event.err.find(event + ":3: E043 "), std::string::npos) << unknown_event.err;
+  EXPECT_EQ(unknown_event.out.find("trial"), std::string::npos) << unknown_event.out;
+  EXPECT_FALSE(fs::exists(Db()));
+
+  // The default campaign (no mission argument; its files found under SORTIE_HOME) is refused the
+  // same way, before its first trial.
+  const char* home = std::getenv("SORTIE_HOME");
+  const std::optional<std::string> old_home =
+      home ? std::optional<std::string>(home) : std::nullopt;
+  ::setenv("SORTIE_HOME", SORTIE_SOURCE_DIR, 1);
+  const CliResult campaign = RunCli({"--events", event, "--db", Db()});
+  if (old_home) {
+    ::setenv("SORTIE_HOME", old_home->c_str(), 1);
+  } else {
+    ::unsetenv("SORTIE_HOME");
+  }
+  EXPECT_EQ(campaign.code, kExitUsage) << campaign.out << campaign.err;
+  EXPECT_NE(campaign.err.find(event + ":2: E011"), std::string::npos) << campaign.err;
+  EXPECT_FALSE(fs::exists(Db()));
+
+  // On hardware too, before the vehicle is looked for (nothing listens on this port).
+  const std::string robot =
+      Write("robot.toml",
+            "[autopilot]\ndriver = \"mavlink:udp://127.0.0.1:0\"\nconnect_timeout_s = 1\n"
+            "[geofence]\nmin = [-3.0, -3.0, 0.0]\nmax = [3.0, 3.0, 2.5]\n");
+  const std::string hop = std::string(SORTIE_SOURCE_DIR) + "/tests/app/hardware/data/hop.mission";
+  const CliResult hardware =
+      RunCli({hop, "--hardware", robot, "--events", state, "--db", Db(), "--max-time", "5"});
+  EXPECT_EQ(hardware.code, kExitUsage) << hardware.out << hardware.err;
+  EXPECT_NE(hardware.err.find(state + ":2: E010 unknown state 'Nowhere'"), std::string::npos)
+      << hardware.err;
+  EXPECT_FALSE(fs::exists(Db()));
+
+  // A script that fits the mission still runs.
+  const std::string good = Write("good.events", "at 0.5 s Takeoff\n");
+  const CliResult fits = RunCli({kMission, "--events", good, "--max-time", "2", "--db", Db()});
+  EXPECT_NE(fits.code, kExitUsage) << fits.err;
+  EXPECT_TRUE(fs::exists(Db()));
 }
 
 TEST_F(RunCommandTest, ADatabaseThatIsNotSortiesIsRefusedAndLeftUntouched) {

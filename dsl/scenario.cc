@@ -1,6 +1,8 @@
 #include "dsl/scenario.h"
 
+#include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -184,7 +186,17 @@ std::optional<ScenarioFile> ParseScenarioFile(std::string_view text, const std::
         if (words.size() == 3) {
           step.count = -1;
         } else if (words.size() == 5 && (words[4] == "times" || words[4] == "time")) {
-          step.count = std::atoi(words[3].c_str());
+          const std::string& number = words[3];
+          int count = -1;
+          const auto [end, status] =
+              std::from_chars(number.data(), number.data() + number.size(), count);
+          if (status != std::errc() || end != number.data() + number.size() || count < 0) {
+            return fail(
+                "expected a whole number of times (0 or more) in 'expect action NAME N "
+                "times', got '" +
+                number + "'");
+          }
+          step.count = count;
         } else {
           return fail("expected 'expect action NAME [N times]'");
         }
@@ -239,6 +251,25 @@ std::vector<std::string> CheckScenario(const Scenario& scenario, const MissionMo
                        " declares no such event)");
     }
   };
+  // What `expect action` counts: the behaviours the engine runs as actions (BehaviourHost::
+  // RunAction) — entry and exit actions, row actions and retry fallback actions.
+  const auto action = [&](const ScenarioStep& step, const std::string& name) {
+    const auto named = [&](const std::vector<BehaviourCall>& calls) {
+      return std::any_of(calls.begin(), calls.end(),
+                         [&](const BehaviourCall& call) { return call.name == name; });
+    };
+    const bool in_states =
+        std::any_of(model.states.begin(), model.states.end(),
+                    [&](const State& s) { return named(s.entry) || named(s.exit); });
+    const bool in_rows =
+        std::any_of(model.transitions.begin(), model.transitions.end(), [&](const Transition& t) {
+          return named(t.actions) || (t.retry && named(t.retry->actions));
+        });
+    if (!in_states && !in_rows) {
+      errors.push_back(where(step) + "unknown action '" + name + "' (mission " + model.name +
+                       " runs no such action)");
+    }
+  };
   for (const ScenarioStep& step : scenario.steps) {
     switch (step.kind) {
       case ScenarioStep::Kind::kExpectState:
@@ -254,6 +285,9 @@ std::vector<std::string> CheckScenario(const Scenario& scenario, const MissionMo
       case ScenarioStep::Kind::kExpectRejected:
         event(step, step.event);
         state(step, step.name);
+        break;
+      case ScenarioStep::Kind::kExpectAction:
+        action(step, step.name);
         break;
       default:
         break;

@@ -67,7 +67,8 @@ struct ScenarioFile {
 };
 
 // nullopt with "FILE:LINE: reason" in `error` on a syntax error (also: a second `mission` line,
-// a scenario name used twice, a tick count outside 1..10000000).
+// a scenario name used twice, a tick count outside 1..10000000, an action count N of `expect
+// action NAME N times` that is not a whole number from 0).
 std::optional<ScenarioFile> ParseScenarioFile(std::string_view text, const std::string& file,
                                               std::string* error);
 
@@ -77,7 +78,8 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
 
 // Names in the steps that the mission does not have ("FILE:LINE: unknown state 'X' ..."):
 // `expect state X`, `expect timeout in X`, the states and event of `expect fired` /
-// `expect retry-exhausted`, `expect rejected E in S`. An error, not a failed expectation.
+// `expect retry-exhausted`, `expect rejected E in S`, and the action of `expect action NAME` (one
+// the mission runs as an entry, exit, row or retry action). An error, not a failed expectation.
 std::vector<std::string> CheckScenario(const Scenario& scenario, const MissionModel& model);
 
 // Traces longer than this stop a scenario with an error (bounded memory for `tick 10000000`).

@@ -109,6 +109,37 @@ TEST(ScenarioFile, AnUnknownStateInAnExpectationIsAnErrorNotAMismatch) {
   EXPECT_EQ(run.failed(), 2);
 }
 
+// `expect action NAME N times`: N used to be read with atoi, so `-3 times` (negative: "at least
+// once") and `one times` (0) passed, and NAME was never checked, so an expectation that a
+// misspelt action ran 0 times always held.
+TEST(ScenarioFile, AnActionCountIsAWholeNumberAndTheActionOneTheMissionRuns) {
+  std::string error;
+  for (const char* bad : {"-3", "one", "1.5", "+1", "99999999999"}) {
+    EXPECT_FALSE(ParseScenario(std::string("mission m\nexpect action takeoff ") + bad + " times\n",
+                               "t.scenario", &error))
+        << bad;
+    EXPECT_EQ(error,
+              std::string("t.scenario:2: expected a whole number of times (0 or more) in 'expect "
+                          "action NAME N times', got '") +
+                  bad + "'");
+  }
+  const auto counted =
+      ParseScenario("mission m\nexpect action takeoff 0 times\n", "t.scenario", &error);
+  ASSERT_TRUE(counted) << error;
+  EXPECT_EQ(counted->steps[0].count, 0);
+
+  const auto scenario = ParseScenario(
+      "mission m\nexpect action no_such_behaviour 0 times\nexpect action takeoff 0 times\n",
+      "u.scenario", &error);
+  ASSERT_TRUE(scenario) << error;
+  const ScenarioRun run =
+      RunScenario(*scenario, testing::UavBasicModel(), &testing::MakeInterpreter);
+  ASSERT_EQ(run.errors.size(), 1u);
+  EXPECT_EQ(run.errors[0],
+            "u.scenario:2: unknown action 'no_such_behaviour' (mission uav_basic runs no such "
+            "action)");
+}
+
 TEST(ScenarioFile, JunitReportNamesEveryScenarioAndItsFailures) {
   std::string error;
   const auto file = ParseScenarioFile(kManyScenarios, "many.scenario", &error);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -77,6 +78,21 @@ struct Cell {
 };
 using Row = std::vector<Cell>;
 
+// The integer a cell of a sortie table holds; a cell of another type (a damaged or hand-edited
+// file: `UPDATE trials SET seed = 'abc'`) or out of T's range is refused, naming `where` (the
+// file, the table and column, the row).
+template <typename T>
+T IntegerCell(const Cell& cell, const std::string& where) {
+  T value = 0;
+  if (cell.type == SQLITE_INTEGER) {
+    const auto [end, status] =
+        std::from_chars(cell.bytes.data(), cell.bytes.data() + cell.bytes.size(), value);
+    if (status == std::errc() && end == cell.bytes.data() + cell.bytes.size()) return value;
+  }
+  Fail(where + " is " + cell.Show() + ", not an integer" +
+       (cell.type == SQLITE_INTEGER ? " in range" : "") + "; the file is damaged");
+}
+
 // A plain sqlite connection with the few queries the merge needs. `label` names the file in
 // messages.
 class Connection {
@@ -146,11 +162,13 @@ class Connection {
     return rows;
   }
 
+  // The first column of the first row (0 when there is no row); a cell that is no integer is
+  // refused, naming the file and the query.
   std::int64_t QueryInt(const std::string& sql,
                         const std::vector<std::variant<std::int64_t, std::string>>& binds = {}) {
     const std::vector<Row> rows = Query(sql, binds);
-    if (rows.empty() || rows[0].empty() || rows[0][0].type != SQLITE_INTEGER) return 0;
-    return std::stoll(rows[0][0].bytes);
+    if (rows.empty() || rows[0].empty()) return 0;
+    return IntegerCell<std::int64_t>(rows[0][0], label_ + ": the value of `" + sql + "`");
   }
 
   void Exec(const std::string& sql,
@@ -253,7 +271,11 @@ Input OpenInput(const std::filesystem::path& path) {
        input.db->Query("SELECT trial_index, seed FROM trials WHERE campaign_id = ?1 ORDER BY "
                        "trial_index",
                        {input.campaign.id})) {
-    input.trials.emplace_back(std::stoi(row[0].bytes), std::stoll(row[1].bytes));
+    const std::string row_text = input.label + ": trials row (campaign_id " +
+                                 std::to_string(input.campaign.id) + ", trial_index " +
+                                 row[0].Show() + "): ";
+    input.trials.emplace_back(IntegerCell<int>(row[0], row_text + "trial_index"),
+                              IntegerCell<std::int64_t>(row[1], row_text + "seed"));
   }
   return input;
 }
@@ -423,7 +445,10 @@ std::optional<CampaignShard> ReadCampaignShard(const std::filesystem::path& path
   const std::vector<Row> rows = db.Query(
       "SELECT shard, shard_count FROM campaign_shards WHERE campaign_id = ?1", {campaign_id});
   if (rows.empty()) return std::nullopt;
-  return CampaignShard{std::stoi(rows[0][0].bytes), std::stoi(rows[0][1].bytes)};
+  const std::string where =
+      path.string() + ": campaign_shards row of campaign " + std::to_string(campaign_id) + ": ";
+  return CampaignShard{IntegerCell<int>(rows[0][0], where + "shard"),
+                       IntegerCell<int>(rows[0][1], where + "shard_count")};
 }
 
 MergeReport MergeCampaignShards(const std::filesystem::path& output,

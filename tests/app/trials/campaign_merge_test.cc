@@ -9,6 +9,7 @@
 
 #include <sstream>
 
+#include "app/cli/commands.h"
 #include "app/stats/statistics.h"
 #include "tests/app/database_test_support.h"
 
@@ -258,6 +259,45 @@ TEST(CampaignMerge, RefusesShardsOfAnotherCampaignNamingTheColumn) {
       << imports;
   Sql(second, "UPDATE campaign_imports SET text = 'a'");
   EXPECT_EQ(MergeCampaignShards(dir / "out.db", {first, second}).trials, 4);
+}
+
+// A shard edited or damaged outside sortie: its integer cells used to go through std::stoi/stoll
+// unchecked (`sortie: internal error: stoll`, exit 3). Each is refused as the merge's own error,
+// naming the file, the table and the row; `sortie merge` exits 2.
+TEST(CampaignMerge, RefusesADamagedShardNamingTheFileTableAndRow) {
+  TempDirectory dir("merge_damaged");
+  const std::vector<std::filesystem::path> shards = Shards(dir, TestCampaignSpec(4, 1), 2);
+  const std::string second = shards[1].string();
+  ASSERT_EQ(Sql(shards[1], "UPDATE trials SET seed = 'abc' WHERE trial_index = 2"), "");
+  std::string message = Refusal(dir / "out.db", shards);
+  EXPECT_EQ(message, second +
+                         ": trials row (campaign_id 1, trial_index 2): seed is 'abc', not an "
+                         "integer; the file is damaged");
+  const std::string output = (dir / "out.db").string(), first = shards[0].string();
+  const char* argv[] = {"sortie", "merge", output.c_str(), first.c_str(), second.c_str()};
+  std::ostringstream out, err;
+  EXPECT_EQ(Main(5, argv, out, err), kExitUsage) << err.str();
+  EXPECT_NE(err.str().find("sortie merge: " + second + ": trials row"), std::string::npos)
+      << err.str();
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.db"));
+
+  ASSERT_EQ(Sql(shards[1], "UPDATE trials SET seed = 3 WHERE trial_index = 2"), "");
+  ASSERT_EQ(Sql(shards[1], "UPDATE trials SET trial_index = 99999999999 WHERE trial_index = 3"),
+            "");
+  message = Refusal(dir / "out.db", shards);
+  EXPECT_EQ(message, second +
+                         ": trials row (campaign_id 1, trial_index 99999999999): trial_index is "
+                         "99999999999, not an integer in range; the file is damaged");
+  ASSERT_EQ(Sql(shards[1], "UPDATE trials SET trial_index = 3 WHERE trial_index = 99999999999"),
+            "");
+
+  ASSERT_EQ(Sql(shards[1], "UPDATE campaign_shards SET shard = 1.5"), "");
+  message = Refusal(dir / "out.db", shards);
+  EXPECT_EQ(message, second +
+                         ": campaign_shards row of campaign 1: shard is 1.5, not an integer; the "
+                         "file is damaged");
+  ASSERT_EQ(Sql(shards[1], "UPDATE campaign_shards SET shard = 2"), "");
+  EXPECT_EQ(MergeCampaignShards(dir / "out.db", shards).trials, 4);  // repaired, it merges
 }
 
 TEST(CampaignMerge, RefusesADatabaseWithSeveralCampaigns) {

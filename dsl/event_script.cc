@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 
 #include "dsl/parser.h"
@@ -78,10 +79,20 @@ std::optional<Value> ParseLiteral(std::string_view text, std::string* error) {
     return std::nullopt;
   }
   const std::string_view unit = TrimSpaces(text.substr(end));
-  if (unit.empty()) {
-    if (is_integer) return Value::Integer(std::strtoll(number_text.c_str(), nullptr, 10));
-    return Value::Number(number);
+  if (unit.empty() && is_integer) {
+    // Whole, or refused: strtoll would clamp 99999999999999999999 to INT64_MAX.
+    const std::size_t sign = number_text.front() == '+' ? 1 : 0;
+    std::int64_t integer = 0;
+    const auto [parsed, status] = std::from_chars(number_text.data() + sign,
+                                                  number_text.data() + number_text.size(), integer);
+    if (status != std::errc() || parsed != number_text.data() + number_text.size()) {
+      *error = "integer '" + number_text + "' is out of range (-9223372036854775808 to " +
+               "9223372036854775807)";
+      return std::nullopt;
+    }
+    return Value::Integer(integer);
   }
+  if (unit.empty()) return Value::Number(number);
   const UnitInfo* info = FindUnit(unit);
   if (info == nullptr) {
     *error = "unknown unit '" + std::string(unit) + "' in '" + std::string(text) + "'";

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "dsl/scenario_host.h"
@@ -30,6 +31,23 @@ TEST(ParseLiteral, RefusesUnknownUnitsAndGarbage) {
   EXPECT_FALSE(ParseLiteral("3 furlongs", &error));
   EXPECT_EQ(error, "unknown unit 'furlongs' in '3 furlongs'");
   EXPECT_FALSE(ParseLiteral("fast", &error));
+}
+
+// An integer that does not fit 64 bits used to be delivered clamped (strtoll): as INT64_MAX.
+TEST(ParseLiteral, RefusesAnIntegerOutOfRangeWithItsLine) {
+  std::string error;
+  EXPECT_EQ(ParseLiteral("9223372036854775807", &error), Value::Integer(INT64_MAX));
+  EXPECT_EQ(ParseLiteral("-9223372036854775808", &error), Value::Integer(INT64_MIN));
+  EXPECT_EQ(ParseLiteral("+7", &error), Value::Integer(7));
+  EXPECT_FALSE(ParseLiteral("9223372036854775808", &error));
+  EXPECT_NE(error.find("integer '9223372036854775808' is out of range"), std::string::npos)
+      << error;
+  EXPECT_FALSE(ParseLiteral("-9223372036854775809", &error));
+  EXPECT_FALSE(ParseEventScript(
+      "at 1 s Takeoff\nat 2 s PackageFound(id: 99999999999999999999999)\n", "ops.events", &error));
+  EXPECT_EQ(error,
+            "ops.events:2: integer '99999999999999999999999' is out of range "
+            "(-9223372036854775808 to 9223372036854775807)");
 }
 
 TEST(ResolveEventCall, ChecksNamesAndTypesOfArguments) {

@@ -1,7 +1,10 @@
 #include "hw/camera/camera_config.h"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -34,6 +37,24 @@ bool ReadVector3(const toml::node& node, Eigen::Vector3d& out) {
 }
 
 }  // namespace
+
+bool ParseCameraDeviceIndex(std::string_view source, std::optional<int>* index,
+                            std::string* error) {
+  index->reset();
+  const bool digits = !source.empty() && std::all_of(source.begin(), source.end(), [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c)) != 0;
+  });
+  if (!digits) return true;
+  int value = 0;
+  const auto [end, status] = std::from_chars(source.data(), source.data() + source.size(), value);
+  if (status != std::errc() || end != source.data() + source.size()) {
+    *error = "device index \"" + std::string(source) + "\" is out of range (0.." +
+             std::to_string(std::numeric_limits<int>::max()) + ")";
+    return false;
+  }
+  *index = value;
+  return true;
+}
 
 CameraConfig ParseCameraConfig(const toml::table& root, std::vector<ConfigProblem>& problems) {
   CameraConfig config;
@@ -74,6 +95,9 @@ CameraConfig ParseCameraConfig(const toml::table& root, std::vector<ConfigProble
     };
     if (key == "source") {
       string(config.source);
+      std::optional<int> index;
+      std::string error;
+      if (!ParseCameraDeviceIndex(config.source, &index, &error)) Add(problems, node, key, error);
     } else if (key == "width") {
       size(config.width);
     } else if (key == "height") {

@@ -5,6 +5,7 @@
 
 #include <toml++/toml.h>
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +26,11 @@ struct CameraConfig {
   ArucoDetectorConfig detector;
   ArucoTrackerConfig tracker;
 };
+
+// A `source` of digits only names a device index ("0", "2"): true with `index` set. Any other
+// source (a device path, a file, a pipeline) is not an index: true with `index` empty. Digits
+// that are no int (beyond 2147483647): false with the reason in `error`.
+bool ParseCameraDeviceIndex(std::string_view source, std::optional<int>* index, std::string* error);
 
 // Reads [camera] (absent: defaults) adding one problem per bad or unknown key.
 CameraConfig ParseCameraConfig(const toml::table& root, std::vector<ConfigProblem>& problems);

@@ -1,16 +1,18 @@
 #include "hw/camera/frame_source.h"
 
-#include <algorithm>
-#include <cctype>
 #include <stdexcept>
+
+#include "hw/camera/camera_config.h"
 
 namespace sortie::hw::camera {
 
 VideoCaptureSource::VideoCaptureSource(const std::string& source, int width, int height) {
-  const bool index = !source.empty() && std::all_of(source.begin(), source.end(), [](char c) {
-    return std::isdigit(static_cast<unsigned char>(c)) != 0;
-  });
-  const bool opened = index ? capture_.open(std::stoi(source)) : capture_.open(source);
+  std::optional<int> index;
+  std::string error;
+  if (!ParseCameraDeviceIndex(source, &index, &error)) {
+    throw std::runtime_error("camera source " + source + ": " + error);
+  }
+  const bool opened = index ? capture_.open(*index) : capture_.open(source);
   if (!opened) throw std::runtime_error("cannot open camera source " + source);
   if (width > 0) capture_.set(cv::CAP_PROP_FRAME_WIDTH, width);
   if (height > 0) capture_.set(cv::CAP_PROP_FRAME_HEIGHT, height);

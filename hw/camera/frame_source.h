@@ -16,7 +16,8 @@ class FrameSource {
 };
 
 // A cv::VideoCapture: `source` is a device path (/dev/video0), a device index ("0"), or anything
-// else VideoCapture opens. Throws std::runtime_error naming the source when it does not open.
+// else VideoCapture opens. Throws std::runtime_error naming the source when it does not open, or
+// when it is digits that are no device index (ParseCameraDeviceIndex).
 class VideoCaptureSource final : public FrameSource {
  public:
   VideoCaptureSource(const std::string& source, int width = 0, int height = 0);

@@ -353,6 +353,36 @@ TEST(CameraConfigTest, ParsesTheCameraTableAndReportsEveryProblemWithItsLine) {
   EXPECT_NE(problems[4].message.find("camera.lens: unknown key"), std::string::npos);
 }
 
+// A source of digits is a device index: one beyond int used to throw std::out_of_range from
+// std::stoi when the camera opened (not a config problem, not a runtime_error naming it).
+TEST(CameraConfigTest, ADeviceIndexBeyondIntIsAProblemWithItsLineAndNoCrashWhenOpened) {
+  std::optional<int> index;
+  std::string error;
+  EXPECT_TRUE(ParseCameraDeviceIndex("2", &index, &error));
+  EXPECT_EQ(index, 2);
+  EXPECT_TRUE(ParseCameraDeviceIndex("/dev/video2", &index, &error));
+  EXPECT_FALSE(index.has_value());
+  EXPECT_FALSE(ParseCameraDeviceIndex("99999999999999999999", &index, &error));
+
+  std::vector<ConfigProblem> problems;
+  ParseCameraConfig("[camera]\nwidth = 640\nsource = \"99999999999999999999\"\nheight = 480\n",
+                    problems);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].line, 3);
+  EXPECT_EQ(problems[0].message,
+            "camera.source: device index \"99999999999999999999\" is out of range "
+            "(0..2147483647)");
+
+  try {
+    VideoCaptureSource source("99999999999999999999");
+    FAIL() << "a device index beyond int opened";
+  } catch (const std::runtime_error& opened) {
+    EXPECT_NE(std::string(opened.what()).find("camera source 99999999999999999999: device index"),
+              std::string::npos)
+        << opened.what();
+  }
+}
+
 TEST(CameraConfigTest, TheDocumentedExampleParsesWithoutProblems) {
   std::ifstream in(std::string(SORTIE_SOURCE_DIR) + "/docs/hardware_arm_camera.md");
   std::stringstream text;

@@ -2,6 +2,9 @@
 // before its fix.
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 #include "dsl/checker.h"
 #include "dsl/clock.h"
 #include "dsl/event_script.h"
@@ -59,17 +62,20 @@ expect state Landed
 // time used to accumulate 0.02 s steps in floating point and 13 of 121 entry times fired a tick
 // late (16.06 s instead of 16.04 s for k = 52).
 TEST(KnownDefects, ATimeoutFiresOnItsTickForEveryEntryTime) {
-  int late = 0;
+  std::vector<int> late;  // the entry ticks whose timeout did not fire on tick k + 750
+  std::string first_failure;
   for (int k = 0; k <= 120; ++k) {
     const ScenarioRun run = RunText("mission m.mission\nguard battery_above = pass\n" +
                                         (k > 0 ? "tick " + std::to_string(k) + "\n" : "") +
                                         "post Takeoff\ntick 749\nexpect state TakingOff\n"
                                         "tick 1\nexpect timeout in TakingOff\n",
                                     testing::UavBasicModel());
-    if (run.failed() != 0) ++late;
-    ASSERT_EQ(run.failed(), 0) << "entered at tick " << k << "\n" << Failures(run);
+    if (run.failed() == 0 && run.errors.empty()) continue;
+    if (late.empty()) first_failure = "entered at tick " + std::to_string(k) + "\n" + Failures(run);
+    late.push_back(k);
   }
-  EXPECT_EQ(late, 0);
+  EXPECT_TRUE(late.empty()) << late.size() << " of 121 entry ticks fired late, e.g. "
+                            << first_failure;
 }
 
 TEST(KnownDefects, AnInternalRowShadowingAnAirborneAbortRowIsLinted) {

@@ -515,8 +515,6 @@ void SimHardware::KnockPackage(const FaultEdge& edge) {
                        std::to_string(direction.y()) + ")");
 }
 
-std::optional<ControllerFaultInfo> SimHardware::ControllerFault() const { return std::nullopt; }
-
 Eigen::Vector3d SimHardware::TurbulenceVelocity() const {
   return turbulence_ ? turbulence_->velocity() : Eigen::Vector3d::Zero();
 }

@@ -54,12 +54,6 @@ struct SimHardwareConfig {
   std::optional<JointVector> initial_joints;
 };
 
-struct ControllerFaultInfo {
-  ControllerFailureMode mode = ControllerFailureMode::kMotorDegraded;
-  double since_s = 0.0;
-  std::string key;  // scenario key
-};
-
 // Throws FaultScenarioError (file, line, key) when `scenario` asks for something `world` cannot
 // produce: a marker or object it does not have, a gripper or object fault without packages.
 void CheckFaultsProducible(const FaultScenario& scenario, const world::WorldDescription& world);
@@ -91,9 +85,6 @@ class SimHardware {
   world::Simulation& simulation() { return *simulation_; }
   const world::Simulation& simulation() const { return *simulation_; }
 
-  // Always nullopt: no fault sets a controller's status any more (issue 16); kept only until
-  // app/ (issue 14) stops asking. The controllers' monitors detect a failing plant themselves.
-  std::optional<ControllerFaultInfo> ControllerFault() const;
   // The gust fault's force now (W, N), the turbulence wind now (W, m/s), and the log of every
   // fault that started or ended, with what the simulator did and whether it took effect.
   Eigen::Vector3d WindForce() const;

@@ -66,7 +66,6 @@ TEST(SimFaultsTest, WithInjectionOffNothingIsInjected) {
   EXPECT_TRUE(hardware.gripper().State().contact);
   EXPECT_EQ(hardware.motion_capture().Status().health, DriverHealth::kOk);
   EXPECT_TRUE(hardware.tracker().Output().healthy);
-  EXPECT_FALSE(hardware.ControllerFault().has_value());
   EXPECT_EQ(hardware.WindForce(), Eigen::Vector3d::Zero());
   EXPECT_TRUE(hardware.faults().Log().empty());
   EXPECT_FALSE(hardware.faults().Enabled());
@@ -235,7 +234,6 @@ TEST(SimFaultsTest, ControllerFailureCorruptsCommandsWithoutRaisingAnyFlag) {
   hardware.autopilot().EnableComputerControl();
   hardware.autopilot().Takeoff();
   hardware.Advance(2.1);
-  EXPECT_FALSE(hardware.ControllerFault().has_value());  // nothing sets a status
   // Level command, biased by 0.15 rad in roll and pitch.
   for (int i = 0; i < 600; ++i) {
     controllers::RpytCommand level;
@@ -245,6 +243,8 @@ TEST(SimFaultsTest, ControllerFailureCorruptsCommandsWithoutRaisingAnyFlag) {
   }
   EXPECT_NEAR(hardware.autopilot().State().vehicle.pitch(), 0.15, 0.03);
   EXPECT_TRUE(hardware.faults().Log().at(0).took_effect);
+  // The only flag the app could see: the autopilot driver reports nothing wrong.
+  EXPECT_EQ(hardware.autopilot().Status().health, DriverHealth::kOk);
 }
 
 // Hovering on the autopilot's own position hold, then a rotor drops to a quarter of its thrust:

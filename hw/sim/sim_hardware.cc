@@ -252,6 +252,8 @@ void SimHardware::CheckFaultEffects() {
       gripper_->State().contact != simulation_->Gripper().switch_pressed) {
     mark(FaultKind::kGripperSwitchFailsToDetect, "switch reading differs from the plate's contact");
   }
+  // The force this step flew with, not the configured drag: no mean and no gust push nothing.
+  if (wind_ && wind_->Force().norm() > 0.0) mark(FaultKind::kWindGusts, "gust force on the body");
   if (injector_.IsActive(FaultKind::kControllerFailure)) {
     const ScheduledFault* fault = injector_.Active(FaultKind::kControllerFailure);
     const bool corrupt =
@@ -354,8 +356,7 @@ void SimHardware::ApplyFaultEdges(double now) {
         WindGustConfig wind{p.mean_velocity_mps, p.gust_std_mps, p.correlation_time_s,
                             p.drag_n_per_mps};
         wind_.emplace(wind, fault.effect_seed);
-        injector_.Record(now, edge, "wind gusts start");
-        if (p.drag_n_per_mps > 0.0) injector_.MarkEffect(edge.index, now, "gust force on the body");
+        injector_.Record(now, edge, "wind gusts start");  // takes effect once it pushes
         break;
       }
       case FaultKind::kBatterySag: {

@@ -5,6 +5,7 @@
 
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include "controllers/controller_status_monitor.h"
 
@@ -315,6 +316,35 @@ TEST(SimFaultsTest, WindGustsPushTheHoveringVehicle) {
   const double windy_error = hover_error(windy);
   EXPECT_GT(windy.WindForce().x(), 0.0);
   EXPECT_GT(windy_error, calm_error + 0.02);
+}
+
+// `took_effect` feeds the confusion matrix: it used to be set whenever the drag was configured,
+// so a wind of no mean and no gust, pushing with no force at all, was blamed like a storm.
+TEST(SimFaultsTest, AWindFaultTakesEffectOnlyOnceItsForceIsNotZero) {
+  const auto wind = [](const std::string& mean, const std::string& gust) {
+    return ParseFaultScenario(
+        "[scenario]\nname = \"wind\"\n[faults.wind_gusts]\nwindow = [0.5, 3.0]\n"
+        "mean_velocity_mps = [" +
+            mean + "]\ngust_std_mps = " + gust +
+            "\ncorrelation_time_s = 2.0\ndrag_n_per_mps = 0.4\n",
+        "wind.toml");
+  };
+  SimHardware still(TestWorld(), 12, SimHardwareConfig{}, wind("0.0, 0.0, 0.0", "0.0"));
+  still.Advance(2.0);
+  ASSERT_FALSE(still.faults().Log().empty());
+  EXPECT_TRUE(still.faults().Log().at(0).started);  // injected ...
+  EXPECT_EQ(still.WindForce(), Eigen::Vector3d::Zero());
+  EXPECT_FALSE(still.faults().Log().at(0).took_effect);  // ... but it never pushed
+
+  for (const auto& [mean, gust] :
+       {std::pair{"2.0, 0.0, 0.0", "0.0"}, std::pair{"0.0, 0.0, 0.0", "1.0"}}) {
+    SimHardware windy(TestWorld(), 12, SimHardwareConfig{}, wind(mean, gust));
+    windy.Advance(2.0);
+    ASSERT_FALSE(windy.faults().Log().empty()) << mean << " " << gust;
+    EXPECT_NE(windy.WindForce(), Eigen::Vector3d::Zero());
+    EXPECT_TRUE(windy.faults().Log().at(0).took_effect) << mean << " " << gust;
+    EXPECT_NEAR(windy.faults().Log().at(0).effect_time_s, 0.5, 0.05) << mean << " " << gust;
+  }
 }
 
 }  // namespace

@@ -274,13 +274,13 @@ HardwareTrialResult RunHardwareTrial(const HardwareTrialSetup& setup, HardwareDr
     result.failure_detail = "the pilot took over in state " + result.final_state;
   } else if (outcome.interrupted && ending.end != TrialEnd::kFinal) {
     result.outcome = TrialOutcome::kFailure;
-    result.failure_mode = "interrupted";
+    result.failure_mode = std::string(failure_mode::kInterrupted);
     result.failure_detail =
         "stopped (Ctrl-C) in state " + result.final_state +
         (outcome.landed_safely ? "; landed and disarmed" : "; NOT landed and disarmed");
   } else if (outcome.link_lost) {
     result.outcome = TrialOutcome::kFailure;
-    result.failure_mode = "link_lost";
+    result.failure_mode = std::string(failure_mode::kLinkLost);
     result.failure_detail =
         "vehicle heartbeat lost in state " + result.final_state +
         (outcome.landed_safely ? "; on the ground and disarmed"

@@ -33,9 +33,16 @@ inline constexpr std::string_view kControllerFailed = "controller_failed";
 inline constexpr std::string_view kGripperSwitchFailed = "gripper_switch_failed";
 inline constexpr std::string_view kObjectOutOfWorkspace = "object_out_of_workspace";
 inline constexpr std::string_view kCameraStopped = "camera_stopped";
-inline constexpr std::string_view kCrash = "crash";      // collision or fall detected by the world
-inline constexpr std::string_view kTimeout = "timeout";  // the trial's sim-time budget ran out
-inline constexpr std::string_view kManual = "manual";    // a (simulated) safety pilot took over
+inline constexpr std::string_view kCrash = "crash";  // collision or fall detected by the world
+// A trial out of time was recorded so by sortie 0.1.0 until the mission's own outcome decided
+// trials (bff6e3b); it is kMissionIncomplete now. Nothing produces it any more: it stays so that
+// `sortie stats` still describes the trials of databases written before.
+inline constexpr std::string_view kTimeout = "timeout";
+inline constexpr std::string_view kManual = "manual";  // a (simulated) safety pilot took over
+// Hardware trials (app/hardware/hardware_trial.h): stopped by Ctrl-C or SIGTERM before the mission
+// reached a final state; the vehicle's heartbeat was lost in flight.
+inline constexpr std::string_view kInterrupted = "interrupted";
+inline constexpr std::string_view kLinkLost = "link_lost";
 // The trial ended without reaching an outcome the mission declares: landed, rested in a safe
 // state, out of time, or a final state without an outcome.
 inline constexpr std::string_view kMissionIncomplete = "mission_incomplete";
@@ -57,6 +64,8 @@ inline std::string_view FailureModeDescription(std::string_view mode) {
   if (mode == fm::kCrash) return "Vehicle crashed (collision or fall)";
   if (mode == fm::kTimeout) return "Trial ran out of time";
   if (mode == fm::kManual) return "Safety pilot took manual control";
+  if (mode == fm::kInterrupted) return "Stopped by the operator (Ctrl-C) before the mission ended";
+  if (mode == fm::kLinkLost) return "Lost the vehicle's link (heartbeat) in flight";
   if (mode == fm::kMissionIncomplete) return "Mission ended without reaching its outcome";
   if (mode == fm::kSuccessConditionUnmet) return "A success condition did not hold at the end";
   return "";

@@ -65,5 +65,17 @@ TEST(TrialVerdict, ADeclaredFailureModeACrashOrASuccessIsNeverRelabelled) {
   EXPECT_EQ(undiagnosed.failure_mode, failure_mode::kMissionIncomplete);
 }
 
+// The hardware trial's two own modes used to be bare literals with no description ("" in `sortie
+// stats`' failure-mode table). Every mode sortie writes is a failure_mode:: constant with one.
+TEST(FailureModes, TheHardwareModesAreConstantsWithDescriptions) {
+  EXPECT_EQ(failure_mode::kInterrupted, "interrupted");
+  EXPECT_EQ(failure_mode::kLinkLost, "link_lost");
+  for (const char* mode : {"interrupted", "link_lost", "manual", "crash", "mission_incomplete",
+                           "success_condition_unmet", "timeout"}) {
+    EXPECT_FALSE(FailureModeDescription(mode).empty()) << mode;
+  }
+  EXPECT_TRUE(FailureModeDescription("a_missions_own_mode").empty());
+}
+
 }  // namespace
 }  // namespace sortie::app

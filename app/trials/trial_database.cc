@@ -816,6 +816,35 @@ constexpr const char* kSelectTrackerUsage =
     "mpc_failed_solves, excluded_tracking_periods FROM "
     "tracker_usage WHERE campaign_id = ?1";
 
+// The tracking and picking_tracking columns in TrackingMetrics' order.
+constexpr const char* kTrackingColumns =
+    "mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, rms_position, samples";
+
+TrackingMetrics ReadTrackingRow(const Statement& s) {
+  return TrackingMetrics{s.Real(0), s.Real(1), s.Real(2), s.Real(3), s.Real(4),
+                         s.Real(5), s.Real(6), s.Real(7), s.Int(8)};
+}
+
+// The picks columns in PickRecord's order.
+constexpr const char* kPickColumns =
+    "object_marker, destination_slot, attempts, pick_time, place_time, success";
+
+PickRecord ReadPickRow(const Statement& s) {
+  return PickRecord{static_cast<int>(s.Int(0)), s.Text(1),         static_cast<int>(s.Int(2)),
+                    s.OptionalReal(3),          s.OptionalReal(4), s.Int(5) != 0};
+}
+
+// One row of a per-trial table: binds ?1 the campaign, ?2 the trial and ?3... the values in
+// order, then runs the insert.
+template <typename... Values>
+void InsertTrialRow(Statement& insert, std::int64_t campaign_id, int trial_index,
+                    const Values&... values) {
+  insert.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+  int index = 3;
+  (insert.Bind(index++, values), ...);
+  insert.Run();
+}
+
 TrackerUsage ReadTrackerUsageRow(const Statement& s) {
   TrackerUsage u;
   u.acceleration_periods = s.Int(0);
@@ -1167,18 +1196,8 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
     }
 
     const auto insert_tracking = [&](Statement& insert, const TrackingMetrics& m) {
-      insert.Bind(1, campaign_id)
-          .Bind(2, static_cast<std::int64_t>(trial_index))
-          .Bind(3, m.mae_x)
-          .Bind(4, m.mae_y)
-          .Bind(5, m.mae_z)
-          .Bind(6, m.mae_yaw)
-          .Bind(7, m.mae_vx)
-          .Bind(8, m.mae_vy)
-          .Bind(9, m.mae_vz)
-          .Bind(10, m.rms_position)
-          .Bind(11, m.samples);
-      insert.Run();
+      InsertTrialRow(insert, campaign_id, trial_index, m.mae_x, m.mae_y, m.mae_z, m.mae_yaw,
+                     m.mae_vx, m.mae_vy, m.mae_vz, m.rms_position, m.samples);
     };
     if (result.tracking) insert_tracking(*impl.insert_tracking, *result.tracking);
     if (result.picking_tracking) {
@@ -1230,16 +1249,9 @@ void TrialDatabase::WriteTrial(std::int64_t campaign_id, int trial_index, std::u
 
     {  // schema 3 (issue 16): how the trackers flew, every trial
       const TrackerUsage& u = result.trackers;
-      Statement& usage = impl.InsertTrackerUsage();
-      usage.Bind(1, campaign_id)
-          .Bind(2, static_cast<std::int64_t>(trial_index))
-          .Bind(3, u.acceleration_periods)
-          .Bind(4, u.mpc_periods)
-          .Bind(5, u.mpc_solves)
-          .Bind(6, u.mpc_converged_solves)
-          .Bind(7, u.mpc_failed_solves)
-          .Bind(8, u.excluded_tracking_periods);
-      usage.Run();
+      InsertTrialRow(impl.InsertTrackerUsage(), campaign_id, trial_index, u.acceleration_periods,
+                     u.mpc_periods, u.mpc_solves, u.mpc_converged_solves, u.mpc_failed_solves,
+                     u.excluded_tracking_periods);
     }
     impl.commit->Run();
   } catch (...) {
@@ -1320,38 +1332,24 @@ std::optional<StoredTrial> TrialDatabase::ReadTrial(std::int64_t campaign_id,
       r.trace.push_back(std::move(record));
     }
 
-    Statement picks(
-        impl.db, impl.path_text,
-        "SELECT object_marker, destination_slot, attempts, pick_time, place_time, success FROM "
-        "picks WHERE campaign_id = ?1 AND trial_index = ?2 ORDER BY pick_index");
+    Statement picks(impl.db, impl.path_text,
+                    std::string("SELECT ") + kPickColumns +
+                        " FROM picks WHERE campaign_id = ?1 AND trial_index = ?2 ORDER BY "
+                        "pick_index");
     picks.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
-    while (picks.Step()) {
-      r.picks.push_back(PickRecord{static_cast<int>(picks.Int(0)), picks.Text(1),
-                                   static_cast<int>(picks.Int(2)), picks.OptionalReal(3),
-                                   picks.OptionalReal(4), picks.Int(5) != 0});
-    }
+    while (picks.Step()) r.picks.push_back(ReadPickRow(picks));
 
-    Statement tracking(impl.db, impl.path_text,
-                       "SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, rms_position, "
-                       "samples FROM tracking WHERE campaign_id = ?1 AND trial_index = ?2");
-    tracking.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
-    if (tracking.Step()) {
-      r.tracking = TrackingMetrics{tracking.Real(0), tracking.Real(1), tracking.Real(2),
-                                   tracking.Real(3), tracking.Real(4), tracking.Real(5),
-                                   tracking.Real(6), tracking.Real(7), tracking.Int(8)};
-    }
-    if (impl.HasPickingTracking()) {  // issue 16
-      Statement picking(impl.db, impl.path_text,
-                        "SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, "
-                        "rms_position, samples FROM picking_tracking WHERE campaign_id = ?1 AND "
-                        "trial_index = ?2");
-      picking.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
-      if (picking.Step()) {
-        r.picking_tracking = TrackingMetrics{picking.Real(0), picking.Real(1), picking.Real(2),
-                                             picking.Real(3), picking.Real(4), picking.Real(5),
-                                             picking.Real(6), picking.Real(7), picking.Int(8)};
-      }
-    }
+    // The trial's row of a tracking table, if it has one.
+    const auto read_tracking = [&](const char* table) -> std::optional<TrackingMetrics> {
+      Statement select(impl.db, impl.path_text,
+                       std::string("SELECT ") + kTrackingColumns + " FROM " + table +
+                           " WHERE campaign_id = ?1 AND trial_index = ?2");
+      select.Bind(1, campaign_id).Bind(2, static_cast<std::int64_t>(trial_index));
+      if (!select.Step()) return std::nullopt;
+      return ReadTrackingRow(select);
+    };
+    r.tracking = read_tracking("tracking");
+    if (impl.HasPickingTracking()) r.picking_tracking = read_tracking("picking_tracking");
     r.samples = ReadSamples(campaign_id, trial_index);
 
     if (impl.HasInjectedFaults()) {  // issue 16
@@ -1427,15 +1425,11 @@ std::vector<InjectedVsDiagnosed> TrialDatabase::InjectedVsDiagnosedFaults(
 std::vector<PickRecord> TrialDatabase::Picks(std::int64_t campaign_id) const {
   impl_->RequireCampaign(campaign_id);
   Statement select(impl_->db, impl_->path_text,
-                   "SELECT object_marker, destination_slot, attempts, pick_time, place_time, "
-                   "success FROM picks WHERE campaign_id = ? ORDER BY trial_index, pick_index");
+                   std::string("SELECT ") + kPickColumns +
+                       " FROM picks WHERE campaign_id = ? ORDER BY trial_index, pick_index");
   select.Bind(1, campaign_id);
   std::vector<PickRecord> picks;
-  while (select.Step()) {
-    picks.push_back(PickRecord{static_cast<int>(select.Int(0)), select.Text(1),
-                               static_cast<int>(select.Int(2)), select.OptionalReal(3),
-                               select.OptionalReal(4), select.Int(5) != 0});
-  }
+  while (select.Step()) picks.push_back(ReadPickRow(select));
   return picks;
 }
 
@@ -1444,17 +1438,12 @@ std::vector<TrackingMetrics> TrialDatabase::Tracking(std::int64_t campaign_id,
   impl_->RequireCampaign(campaign_id);
   if (phase == TrackingPhase::kPicking && !impl_->HasPickingTracking()) return {};
   Statement select(impl_->db, impl_->path_text,
-                   std::string("SELECT mae_x, mae_y, mae_z, mae_yaw, mae_vx, mae_vy, mae_vz, "
-                               "rms_position, samples FROM ") +
+                   std::string("SELECT ") + kTrackingColumns + " FROM " +
                        (phase == TrackingPhase::kPicking ? "picking_tracking" : "tracking") +
                        " WHERE campaign_id = ? ORDER BY trial_index");
   select.Bind(1, campaign_id);
   std::vector<TrackingMetrics> metrics;
-  while (select.Step()) {
-    metrics.push_back(TrackingMetrics{select.Real(0), select.Real(1), select.Real(2),
-                                      select.Real(3), select.Real(4), select.Real(5),
-                                      select.Real(6), select.Real(7), select.Int(8)});
-  }
+  while (select.Step()) metrics.push_back(ReadTrackingRow(select));
   return metrics;
 }
 

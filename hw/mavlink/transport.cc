@@ -57,7 +57,52 @@ class ByteQueue {
   std::deque<std::uint8_t> bytes_;
 };
 
-class UdpTransport final : public Transport {
+// What the UDP and serial transports share: the io_context their receive handlers run on, the
+// queue those handlers fill, and the mutex that guards both and every Asio object of the derived
+// transport (Send may come from another thread, the setpoint sender of
+// hw/mavlink/mavlink_autopilot.h, than Receive and WaitReadable). A derived transport locks
+// mutex_ in each of its own calls and builds its socket or port on io_; its receive handlers run
+// only inside Receive and WaitReadable, with mutex_ held.
+class QueuedTransport : public Transport {
+ public:
+  std::size_t Receive(std::span<std::uint8_t> out) final {
+    const std::lock_guard lock(mutex_);
+    RunReadyHandlers();
+    return queue_.Pop(out);
+  }
+  bool WaitReadable(double timeout_s) final {
+    if (Drain() || timeout_s <= 0.0) return !Empty();
+    WaitFd(fd_, timeout_s);
+    Drain();
+    return !Empty();
+  }
+
+ protected:
+  mutable std::mutex mutex_;
+  asio::io_context io_;
+  ByteQueue queue_;
+  // The descriptor WaitReadable polls. Neither transport sets it, so poll() ignores it and
+  // WaitReadable waits out its timeout.
+  int fd_ = -1;
+
+ private:
+  void RunReadyHandlers() {  // with mutex_ held
+    io_.poll();
+    io_.restart();
+  }
+  // Runs the ready receive handlers; true when bytes are queued.
+  bool Drain() {
+    const std::lock_guard lock(mutex_);
+    RunReadyHandlers();
+    return !queue_.empty();
+  }
+  bool Empty() const {
+    const std::lock_guard lock(mutex_);
+    return queue_.empty();
+  }
+};
+
+class UdpTransport final : public QueuedTransport {
  public:
   UdpTransport(asio::ip::udp::endpoint local, std::optional<asio::ip::udp::endpoint> remote,
                std::string* error)
@@ -82,18 +127,6 @@ class UdpTransport final : public Transport {
     boost::system::error_code ec;
     socket_.send_to(asio::buffer(bytes.data(), bytes.size()), *remote_, 0, ec);
     return !ec;
-  }
-  std::size_t Receive(std::span<std::uint8_t> out) override {
-    const std::lock_guard lock(mutex_);
-    io_.poll();
-    io_.restart();
-    return queue_.Pop(out);
-  }
-  bool WaitReadable(double timeout_s) override {
-    if (Drain() || timeout_s <= 0.0) return !Empty();
-    WaitFd(fd_, timeout_s);
-    Drain();
-    return !Empty();
   }
   std::string Describe() const override {
     const std::lock_guard lock(mutex_);
@@ -125,33 +158,15 @@ class UdpTransport final : public Transport {
                                });
   }
 
-  // Runs the ready receive handlers; true when bytes are queued.
-  bool Drain() {
-    const std::lock_guard lock(mutex_);
-    io_.poll();
-    io_.restart();
-    return !queue_.empty();
-  }
-  bool Empty() const {
-    const std::lock_guard lock(mutex_);
-    return queue_.empty();
-  }
-
-  // Guards every Asio object and the queue: Send may come from another thread (the setpoint
-  // sender of hw/mavlink/mavlink_autopilot.h) than Receive and WaitReadable.
-  mutable std::mutex mutex_;
-  asio::io_context io_;
   asio::ip::udp::socket socket_;
-  int fd_ = -1;
   std::optional<asio::ip::udp::endpoint> remote_;
   bool fixed_remote_ = remote_.has_value();
   asio::ip::udp::endpoint sender_;
   std::array<std::uint8_t, 2048> datagram_{};
-  ByteQueue queue_;
   bool ok_ = true;
 };
 
-class SerialTransport final : public Transport {
+class SerialTransport final : public QueuedTransport {
  public:
   SerialTransport(const std::string& device, unsigned baud, std::string* error)
       : port_(io_), device_(device) {
@@ -178,18 +193,6 @@ class SerialTransport final : public Transport {
     asio::write(port_, asio::buffer(bytes.data(), bytes.size()), ec);
     return !ec;
   }
-  std::size_t Receive(std::span<std::uint8_t> out) override {
-    const std::lock_guard lock(mutex_);
-    io_.poll();
-    io_.restart();
-    return queue_.Pop(out);
-  }
-  bool WaitReadable(double timeout_s) override {
-    if (Drain() || timeout_s <= 0.0) return !Empty();
-    WaitFd(fd_, timeout_s);
-    Drain();
-    return !Empty();
-  }
   std::string Describe() const override { return "serial " + device_; }
   std::uint16_t LocalPort() const override { return 0; }
 
@@ -203,24 +206,9 @@ class SerialTransport final : public Transport {
                           });
   }
 
-  bool Drain() {
-    const std::lock_guard lock(mutex_);
-    io_.poll();
-    io_.restart();
-    return !queue_.empty();
-  }
-  bool Empty() const {
-    const std::lock_guard lock(mutex_);
-    return queue_.empty();
-  }
-
-  mutable std::mutex mutex_;  // as UdpTransport's
-  asio::io_context io_;
   asio::serial_port port_;
-  int fd_ = -1;
   std::string device_;
   std::array<std::uint8_t, 512> chunk_{};
-  ByteQueue queue_;
   bool ok_ = true;
 };
 

@@ -1,6 +1,7 @@
 // Helpers for the trial-database, campaign and statistics tests (and the database benchmark):
-// unique temporary directories, file bytes, an ordered dump of a database's rows, and
-// FakeTrialForTests, a deterministic stand-in for the simulator's trial runner.
+// unique temporary directories, file bytes, a version-1 file, a file's schema state, an ordered
+// dump of a database's rows, and FakeTrialForTests, a deterministic stand-in for the simulator's
+// trial runner.
 #pragma once
 
 #include <sqlite3.h>
@@ -77,6 +78,54 @@ inline std::string Sql(const std::filesystem::path& path, const std::string& sql
   sqlite3_free(error);
   sqlite3_close(db);
   return rows;
+}
+
+// A version-1 database as sortie 0.1 made it, at `path` (a new file): version 1's schema text,
+// meta rows and pragmas, with one campaign (of the mission at `mission_path`) and one trial.
+// "" when it is made, else sqlite's error.
+inline std::string MakeVersion1File(const std::filesystem::path& path,
+                                    const std::string& mission_path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) {
+    const std::string error = sqlite3_errmsg(db);
+    sqlite3_close(db);
+    return "cannot open: " + error;
+  }
+  const std::string sql =
+      std::string(TrialDatabaseSchemaV1Sql()) +
+      "INSERT INTO meta VALUES ('application', 'sortie'), ('schema_version', '1'), "
+      "('created_by', 'sortie 0.1.0');"
+      "PRAGMA application_id = 1397904457; PRAGMA user_version = 1;"
+      "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
+      "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, seed_last, "
+      "trial_count, engine, controller, sortie_version, notes) VALUES ('pick_place', '" +
+      mission_path +
+      "', 'abc', 'warehouse.toml', '', '', '', 7, 8, 2, 'interp', 'acceleration', '0.1.0', '');"
+      "INSERT INTO trials VALUES (1, 0, 7, 'success', NULL, NULL, 2, 2, 80.5, 1.25);";
+  char* error = nullptr;
+  std::string result;
+  if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+    result = error != nullptr ? error : "?";
+  }
+  sqlite3_free(error);
+  sqlite3_close(db);
+  return result;
+}
+
+// What a migration must leave of a file's schema: its version stamps (user_version, then meta's
+// schema_version), its integrity check, and the tables, columns and views sqlite_schema lists.
+// A migrated file's equals NewFileSchemaState's.
+inline std::string SchemaState(const std::filesystem::path& path) {
+  return Sql(path, "PRAGMA user_version") +
+         Sql(path, "SELECT value FROM meta WHERE key = 'schema_version'") +
+         Sql(path, "PRAGMA integrity_check") +
+         Sql(path, "SELECT type, name, sql FROM sqlite_schema ORDER BY type, name");
+}
+
+// SchemaState of a new, empty database made at `path`.
+inline std::string NewFileSchemaState(const std::filesystem::path& path) {
+  { TrialDatabase database(path); }
+  return SchemaState(path);
 }
 
 // Every row of every table, in key order, without the columns that are not a function of the

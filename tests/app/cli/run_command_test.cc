@@ -1,7 +1,6 @@
 // `sortie run` input handling: every bad input is refused with its location and exit 2 (or 1 for
 // errors in the mission) before anything flies or is written.
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 
 #include "app/cli/commands.h"
 #include "app/trials/trial_database.h"
+#include "tests/app/database_test_support.h"
 
 namespace sortie::app {
 namespace {
@@ -225,30 +225,8 @@ TEST(RunCommandConsole, BadMonitorAndRealtimeArgumentsAreUsageErrorsBeforeAnythi
 // that a resume would run the same campaign: it is refused, and the file is left as it was (not
 // migrated, nothing written beside it).
 TEST_F(RunCommandTest, ResumeRefusesAVersion1CampaignAndLeavesTheFileAsItWas) {
-  {
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(Db().c_str(), &db), SQLITE_OK);
-    const std::string sql =
-        std::string(TrialDatabaseSchemaV1Sql()) +
-        "INSERT INTO meta VALUES ('application', 'sortie'), ('schema_version', '1'), "
-        "('created_by', 'sortie 0.1.0');"
-        "PRAGMA application_id = 1397904457; PRAGMA user_version = 1;"
-        "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
-        "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, seed_last, "
-        "trial_count, engine, controller, sortie_version, notes) VALUES ('pick_place', '" +
-        kMission +
-        "', 'abc', 'warehouse.toml', '', '', '', 7, 8, 2, 'interp', "
-        "'acceleration', '0.1.0', '');"
-        "INSERT INTO trials VALUES (1, 0, 7, 'success', NULL, NULL, 2, 2, 80.5, 1.25);";
-    char* error = nullptr;
-    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK) << error;
-    sqlite3_close(db);
-  }
-  const auto contents = [this] {
-    std::ifstream in(Db(), std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  const std::string before = contents();
+  ASSERT_EQ(testing_support::MakeVersion1File(Db(), kMission), "");
+  const std::string before = testing_support::FileBytes(Db());
   const CliResult r = RunCli({"--resume", "--db", Db()});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("campaign 1 of " + Db() +
@@ -257,7 +235,7 @@ TEST_F(RunCommandTest, ResumeRefusesAVersion1CampaignAndLeavesTheFileAsItWas) {
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("sortie stats " + Db() + " --campaign 1"), std::string::npos) << r.err;
-  EXPECT_EQ(contents(), before);
+  EXPECT_EQ(testing_support::FileBytes(Db()), before);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
   TrialDatabase::Options read_only;
   read_only.mode = TrialDatabase::Mode::kReadOnly;

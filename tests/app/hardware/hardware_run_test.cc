@@ -26,6 +26,7 @@
 
 #include "app/trials/trial_database.h"
 #include "hw/mavlink/transport.h"
+#include "tests/app/hardware/loopback_support.h"
 #include "tests/console/ws_test_client.h"
 
 namespace sortie::app {
@@ -123,11 +124,8 @@ class HardwareRunTest : public ::testing::Test {
     fs::create_directories(dir_);
     // A port the OS says is free; the vehicle is told to send there.
     std::string error;
-    auto probe = hw::mavlink::OpenTransport(
-        *hw::mavlink::ParseEndpoint("udp://127.0.0.1:0", &error), &error);
-    ASSERT_NE(probe, nullptr) << error;
-    port_ = probe->LocalPort();
-    probe.reset();
+    port_ = testing::FreeUdpPort(*hw::mavlink::ParseEndpoint("udp://127.0.0.1:0", &error), &error);
+    ASSERT_NE(port_, 0) << error;
     std::ofstream(dir_ / "robot.toml")
         << "[autopilot]\ndriver = \"mavlink:udp://127.0.0.1:" << port_
         << "\"\nconnect_timeout_s = 30\noverride_event = \"ManualOverride\"\n"
@@ -179,7 +177,7 @@ class HardwareRunTest : public ::testing::Test {
         "--world",
         Source(flight.world.empty() ? "missions/worlds/warehouse.toml" : flight.world),
         "--endpoint",
-        "udpout://127.0.0.1:" + std::to_string(port_),
+        testing::VehicleEndpointTo(port_),
         "--duration",
         flight.vehicle_duration_s};
     if (flight.servo_bus || flight.camera) {

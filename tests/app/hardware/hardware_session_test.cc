@@ -20,6 +20,7 @@
 #include "app/hardware/vehicle_server.h"
 #include "hw/mavlink/vehicle_endpoint.h"
 #include "hw/sim/sim_hardware.h"
+#include "tests/app/hardware/loopback_support.h"
 #include "tests/hw/sim/sim_hardware_test_world.h"
 
 namespace sortie::app {
@@ -61,19 +62,16 @@ TEST(HardwareSessionTest, AnEndpointThatCannotBeOpenedIsAnError) {
 TEST(HardwareSessionTest, ConnectsToTheSimulatedVehicleAndRunsTheArmingChecks) {
   // The driver's port is chosen by the OS; the vehicle is told to send there.
   HardwareConfig config = LoopbackConfig(5.0);
-  config.endpoint.port = 0;
   const hw::mavlink::SteadyClock clock;
   // Bind first so that the port is known, then start the vehicle.
   std::string error;
-  auto probe = hw::mavlink::OpenTransport(config.endpoint, &error);
-  ASSERT_NE(probe, nullptr) << error;
-  config.endpoint.port = probe->LocalPort();
-  probe.reset();
+  config.endpoint.port = testing::FreeUdpPort(config.endpoint, &error);
+  ASSERT_NE(config.endpoint.port, 0) << error;
 
   std::atomic<bool> stop{false};
   std::thread vehicle([&] {
     VehicleServer server(hw::sim::testing::TestWorld(), 18,
-                         "udpout://127.0.0.1:" + std::to_string(config.endpoint.port), clock);
+                         testing::VehicleEndpointTo(config.endpoint.port), clock);
     const double until = clock.Now() + 10.0;  // bounded even if the test fails early
     while (!stop.load() && clock.Now() < until) {
       server.Step();
@@ -102,10 +100,8 @@ TEST(HardwareSessionTest, AVehicleStillStartingIsConnectedOnlyOnceItsHeartbeatSa
   HardwareConfig config = LoopbackConfig(0.5);
   const hw::mavlink::SteadyClock clock;
   std::string error;
-  auto probe = hw::mavlink::OpenTransport(config.endpoint, &error);
-  ASSERT_NE(probe, nullptr) << error;
-  config.endpoint.port = probe->LocalPort();
-  probe.reset();
+  config.endpoint.port = testing::FreeUdpPort(config.endpoint, &error);
+  ASSERT_NE(config.endpoint.port, 0) << error;
 
   std::atomic<bool> stop{false};
   std::atomic<bool> ready{false};
@@ -113,8 +109,8 @@ TEST(HardwareSessionTest, AVehicleStillStartingIsConnectedOnlyOnceItsHeartbeatSa
     hw::sim::SimHardware hardware(hw::sim::testing::TestWorld(), 18);
     hw::mavlink::VehicleEndpointConfig vehicle_config;
     vehicle_config.start_ready = false;
-    auto address = hw::mavlink::ParseEndpoint(
-        "udpout://127.0.0.1:" + std::to_string(config.endpoint.port), &error);
+    auto address =
+        hw::mavlink::ParseEndpoint(testing::VehicleEndpointTo(config.endpoint.port), &error);
     hw::mavlink::VehicleEndpoint endpoint(hw::mavlink::OpenTransport(*address, &error), clock,
                                           hardware.autopilot(), vehicle_config);
     const double until = clock.Now() + 15.0;  // bounded even if the test fails early
@@ -148,12 +144,10 @@ TEST(HardwareSessionTest, SortieVehicleCommandServesTheWarehouseWorld) {
   if (!std::filesystem::exists(sortie)) GTEST_SKIP() << "no " << sortie;
   HardwareConfig config = LoopbackConfig(10.0);
   std::string error;
-  auto probe = hw::mavlink::OpenTransport(config.endpoint, &error);
-  ASSERT_NE(probe, nullptr) << error;
-  config.endpoint.port = probe->LocalPort();
-  probe.reset();
+  config.endpoint.port = testing::FreeUdpPort(config.endpoint, &error);
+  ASSERT_NE(config.endpoint.port, 0) << error;
   const std::string world = std::string(SORTIE_SOURCE_DIR) + "/missions/worlds/warehouse.toml";
-  const std::string endpoint = "udpout://127.0.0.1:" + std::to_string(config.endpoint.port);
+  const std::string endpoint = testing::VehicleEndpointTo(config.endpoint.port);
   std::vector<std::string> args = {sortie,       "vehicle", "--world",    world,
                                    "--endpoint", endpoint,  "--duration", "30"};
   std::vector<char*> argv;

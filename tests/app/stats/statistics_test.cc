@@ -62,11 +62,28 @@ void BuildKnownDatabase(const std::filesystem::path& path) {
   ASSERT_EQ(result, "");
 }
 
+// BuildKnownDatabase's file: sortie.db in a fresh temporary directory `name`, removed with it.
+class KnownDatabase {
+ public:
+  explicit KnownDatabase(const std::string& name) : dir_(name), path_(dir_ / "sortie.db") {
+    BuildKnownDatabase(path_);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  // A file beside the database.
+  std::filesystem::path operator/(const std::string& name) const { return dir_ / name; }
+  // The database opened read-only, as `sortie stats` opens it.
+  TrialDatabase Open() const {
+    return TrialDatabase(path_, {.mode = TrialDatabase::Mode::kReadOnly});
+  }
+
+ private:
+  TempDirectory dir_;
+  std::filesystem::path path_;
+};
+
 TEST(Statistics, KnownDatabaseGivesTable63AndTable64) {
-  TempDirectory dir("known");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("known");
+  const TrialDatabase database = known.Open();
   const CampaignStatistics s = ComputeStatistics(database, 1);
 
   EXPECT_EQ(s.counts.trials, 5);
@@ -108,9 +125,8 @@ TEST(Statistics, KnownDatabaseGivesTable63AndTable64) {
 }
 
 TEST(Statistics, ViewsGiveTheSameAnswersToSqlUsers) {
-  TempDirectory dir("views");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
+  const KnownDatabase known("views");
+  const std::filesystem::path& path = known.path();
   EXPECT_EQ(Sql(path,
                 "SELECT trials, successes, success_rate, packages_picked, packages_total, "
                 "pick_success_rate FROM campaign_summary WHERE campaign_id = 1"),
@@ -142,10 +158,8 @@ TEST(Statistics, BootstrapIntervalIsDeterministicAndExactForTwoPoints) {
 }
 
 TEST(Statistics, TableShowsThesisUnitsAndBothTables) {
-  TempDirectory dir("table");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("table");
+  const TrialDatabase database = known.Open();
   std::ostringstream out;
   WriteStatistics(out, {ComputeStatistics(database, 1)}, StatisticsFormat::kTable);
   const std::string text = out.str();
@@ -170,10 +184,8 @@ TEST(Statistics, TableShowsThesisUnitsAndBothTables) {
 }
 
 TEST(Statistics, JsonAndCsvUseSiUnits) {
-  TempDirectory dir("json");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("json");
+  const TrialDatabase database = known.Open();
   const std::vector<CampaignStatistics> both = {ComputeStatistics(database, 1),
                                                 ComputeStatistics(database, 2)};
   std::ostringstream json;
@@ -200,9 +212,8 @@ TEST(Statistics, JsonAndCsvUseSiUnits) {
 // Issue 16: the MPC's solves summed over the trials (schema 3's tracker_usage), with the fraction
 // that converged within the tick, in the table, JSON and CSV; an acceleration campaign has none.
 TEST(Statistics, MpcSolvesAreSummedOverTrialsWithTheConvergedFraction) {
-  TempDirectory dir("mpc_solves");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
+  const KnownDatabase known("mpc_solves");
+  const std::filesystem::path& path = known.path();
   ASSERT_EQ(Sql(path, R"sql(
     INSERT INTO tracker_usage VALUES
       (1, 0, 28000, 0, 0, 0, 0, 3),
@@ -211,7 +222,7 @@ TEST(Statistics, MpcSolvesAreSummedOverTrialsWithTheConvergedFraction) {
       (2, 1, 0, 1000, 1000, 900, 5, 12);
   )sql"),
             "");
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const TrialDatabase database = known.Open();
   const CampaignStatistics acceleration = ComputeStatistics(database, 1);
   const CampaignStatistics mpc = ComputeStatistics(database, 2);
   EXPECT_EQ(acceleration.tracker_usage_trials, 2);
@@ -251,7 +262,7 @@ TEST(Statistics, MpcSolvesAreSummedOverTrialsWithTheConvergedFraction) {
 
   // A campaign part of whose trials predate schema 3 says over how many trials it counted.
   ASSERT_EQ(Sql(path, "DELETE FROM tracker_usage WHERE campaign_id = 2 AND trial_index = 1"), "");
-  const TrialDatabase again(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const TrialDatabase again = known.Open();
   EXPECT_EQ(MpcSolvesLine(ComputeStatistics(again, 2)),
             "MPC solves: 4000, converged within the tick: 3990 (99.8 %), failed: 0 (1 of 2 "
             "trials recorded them)");
@@ -274,10 +285,8 @@ int CountOf(const std::string& text, const std::string& what) {
 }
 
 TEST(SvgPlot, FiguresHaveABarPerAxisAndPerOccupiedBin) {
-  TempDirectory dir("svg");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("svg");
+  const TrialDatabase database = known.Open();
   const std::vector<CampaignStatistics> one = {ComputeStatistics(database, 1)};
   const std::vector<CampaignStatistics> two = {one[0], ComputeStatistics(database, 2)};
 
@@ -312,9 +321,8 @@ CliResult RunCli(std::vector<std::string> args) {
 }
 
 TEST(StatsCommand, DefaultsToTheLatestCampaignAndComparesOnRequest) {
-  TempDirectory dir("cli");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
+  const KnownDatabase known("cli");
+  const std::filesystem::path& path = known.path();
   const std::string bytes = FileBytes(path);
   const CliResult latest = RunCli({"stats", path.string()});
   EXPECT_EQ(latest.code, kExitOk) << latest.err;
@@ -329,22 +337,18 @@ TEST(StatsCommand, DefaultsToTheLatestCampaignAndComparesOnRequest) {
 }
 
 TEST(StatsCommand, WritesBothFiguresIntoThePlotsDirectory) {
-  TempDirectory dir("plots");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const CliResult r =
-      RunCli({"stats", path.string(), "--format", "json", "--plots", (dir / "figures").string()});
+  const KnownDatabase known("plots");
+  const CliResult r = RunCli({"stats", known.path().string(), "--format", "json", "--plots",
+                              (known / "figures").string()});
   EXPECT_EQ(r.code, kExitOk) << r.err;
   EXPECT_EQ(r.out.rfind("{\"campaigns\": [", 0), 0u);
-  EXPECT_TRUE(std::filesystem::exists(dir / "figures/figure_6_10_tracking_errors.svg"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "figures/figure_6_11_pick_times.svg"));
+  EXPECT_TRUE(std::filesystem::exists(known / "figures/figure_6_10_tracking_errors.svg"));
+  EXPECT_TRUE(std::filesystem::exists(known / "figures/figure_6_11_pick_times.svg"));
 }
 
 TEST(StatsCommand, ListsCampaigns) {
-  TempDirectory dir("list");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const CliResult r = RunCli({"stats", path.string(), "--list"});
+  const KnownDatabase known("list");
+  const CliResult r = RunCli({"stats", known.path().string(), "--list"});
   EXPECT_EQ(r.code, kExitOk);
   // Aligned columns (issue 17): ids and counts right-aligned under their headers.
   EXPECT_EQ(r.out.rfind("id  created               trials  mission     world", 0), 0u) << r.out;
@@ -358,9 +362,8 @@ TEST(StatsCommand, ListsCampaigns) {
 }
 
 TEST(StatsCommand, BadInputExitsTwoAndTouchesNothing) {
-  TempDirectory dir("bad");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
+  const KnownDatabase known("bad");
+  const std::filesystem::path& path = known.path();
   const std::string bytes = FileBytes(path);
 
   CliResult r = RunCli({"stats", path.string(), "--campaign", "9"});
@@ -373,7 +376,7 @@ TEST(StatsCommand, BadInputExitsTwoAndTouchesNothing) {
   EXPECT_NE(r.err.find("unknown format 'xml'"), std::string::npos);
   EXPECT_EQ(FileBytes(path), bytes);
 
-  const auto text = dir / "notes.txt";
+  const auto text = known / "notes.txt";
   testing_support::WriteBytes(text, "not a database at all, but long enough to be a header.....");
   const std::string text_bytes = FileBytes(text);
   r = RunCli({"stats", text.string()});
@@ -381,11 +384,11 @@ TEST(StatsCommand, BadInputExitsTwoAndTouchesNothing) {
   EXPECT_NE(r.err.find("not a sortie trial database"), std::string::npos) << r.err;
   EXPECT_EQ(FileBytes(text), text_bytes);
 
-  r = RunCli({"stats", (dir / "absent.db").string()});
+  r = RunCli({"stats", (known / "absent.db").string()});
   EXPECT_EQ(r.code, kExitUsage);
-  EXPECT_FALSE(std::filesystem::exists(dir / "absent.db"));
+  EXPECT_FALSE(std::filesystem::exists(known / "absent.db"));
 
-  const auto empty = dir / "empty.db";
+  const auto empty = known / "empty.db";
   { TrialDatabase database(empty); }
   r = RunCli({"stats", empty.string()});
   EXPECT_EQ(r.code, kExitUsage);
@@ -417,10 +420,8 @@ TEST(Statistics, SuccessRateIntervalsMatchClosedFormsAndTextbookValues) {
 }
 
 TEST(Statistics, CampaignsCarryTheirSuccessIntervalsInEveryFormat) {
-  TempDirectory dir("intervals");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("intervals");
+  const TrialDatabase database = known.Open();
   const CampaignStatistics one = ComputeStatistics(database, 1);
   ASSERT_TRUE(one.overall_success_wilson && one.overall_success_clopper_pearson);
   EXPECT_EQ(*one.overall_success_wilson, WilsonInterval(2, 5));
@@ -441,10 +442,8 @@ TEST(Statistics, CampaignsCarryTheirSuccessIntervalsInEveryFormat) {
 }
 
 TEST(Statistics, WarnsOnFewTrialBootstrapsAndOnComparingDifferentFaults) {
-  TempDirectory dir("warnings");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("warnings");
+  const TrialDatabase database = known.Open();
   std::vector<CampaignStatistics> both = {ComputeStatistics(database, 1),
                                           ComputeStatistics(database, 2)};
   std::vector<std::string> warnings = StatisticsWarnings(both);
@@ -460,10 +459,8 @@ TEST(Statistics, WarnsOnFewTrialBootstrapsAndOnComparingDifferentFaults) {
 }
 
 TEST(Statistics, TrialCsvHasOneRowPerTrial) {
-  TempDirectory dir("trial_csv");
-  const auto path = dir / "sortie.db";
-  BuildKnownDatabase(path);
-  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const KnownDatabase known("trial_csv");
+  const TrialDatabase database = known.Open();
   std::ostringstream csv;
   WriteTrialCsv(csv, database, {ComputeStatistics(database, 1)});
   const std::string text = csv.str();

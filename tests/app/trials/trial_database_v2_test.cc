@@ -2,7 +2,6 @@
 // real version-1 file (made from version 1's own schema text) that still opens and says what it
 // lacks, and is migrated in place when opened for writing.
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <cmath>
 #include <cstring>
@@ -16,30 +15,12 @@
 namespace sortie::app {
 namespace {
 
+using testing_support::MakeVersion1File;
+using testing_support::NewFileSchemaState;
+using testing_support::SchemaState;
 using testing_support::Sql;
 using testing_support::TempDirectory;
 using testing_support::TestCampaignSpec;
-
-// A version-1 database as sortie 0.1 made it: its schema text, meta rows and pragmas, with one
-// campaign and one trial in it.
-void MakeVersion1File(const std::filesystem::path& path) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  const std::string sql =
-      std::string(TrialDatabaseSchemaV1Sql()) +
-      "INSERT INTO meta VALUES ('application', 'sortie'), ('schema_version', '1'), "
-      "('created_by', 'sortie 0.1.0');"
-      "PRAGMA application_id = 1397904457; PRAGMA user_version = 1;"
-      "INSERT INTO campaigns (mission_name, mission_path, mission_hash, world, "
-      "fault_scenario_path, fault_scenario, fault_scenario_hash, seed_first, seed_last, "
-      "trial_count, engine, controller, sortie_version, notes) VALUES ('pick_place', "
-      "'missions/pick_place.mission', 'abc', 'warehouse.toml', '', '', '', 7, 8, 2, 'interp', "
-      "'acceleration', '0.1.0', '');"
-      "INSERT INTO trials VALUES (1, 0, 7, 'success', NULL, NULL, 2, 2, 80.5, 1.25);";
-  char* error = nullptr;
-  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK) << error;
-  sqlite3_close(db);
-}
 
 TrialSamples TwoChannelSamples() {
   SampleChannelBuilder time("time", SampleChannel::Type::kFloat64, {"t:s"});
@@ -57,7 +38,7 @@ TrialSamples TwoChannelSamples() {
 TEST(TrialDatabaseVersion1, OpensReadOnlyAsItIsAndSaysWhatItLacks) {
   TempDirectory dir("v1_read");
   const auto path = dir / "old.db";
-  MakeVersion1File(path);
+  ASSERT_EQ(MakeVersion1File(path, "missions/pick_place.mission"), "");
   const std::string before = testing_support::FileBytes(path);
   {
     TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
@@ -89,7 +70,7 @@ TEST(TrialDatabaseVersion1, OpensReadOnlyAsItIsAndSaysWhatItLacks) {
 TEST(TrialDatabaseVersion1, IsMigratedInPlaceForWritingAndKeepsItsRows) {
   TempDirectory dir("v1_migrate");
   const auto path = dir / "old.db";
-  MakeVersion1File(path);
+  ASSERT_EQ(MakeVersion1File(path, "missions/pick_place.mission"), "");
   {
     TrialDatabase database(path);
     EXPECT_EQ(database.schema_version(), kTrialDatabaseSchemaVersion);
@@ -109,14 +90,9 @@ TEST(TrialDatabaseVersion1, IsMigratedInPlaceForWritingAndKeepsItsRows) {
     EXPECT_EQ(database.ReadSamples(id, 0), result.samples);
   }
   EXPECT_EQ(Sql(path, "PRAGMA user_version"), "3\n");
-  EXPECT_EQ(Sql(path, "SELECT value FROM meta WHERE key = 'schema_version'"), "3\n");
-  EXPECT_EQ(Sql(path, "PRAGMA integrity_check"), "ok\n");
-
-  // The migrated file has exactly the tables, columns and views of a new one.
-  const auto fresh = dir / "new.db";
-  { TrialDatabase database(fresh); }
-  const std::string schema = "SELECT type, name, sql FROM sqlite_schema ORDER BY type, name";
-  EXPECT_EQ(Sql(path, schema), Sql(fresh, schema));
+  // The migrated file has the version stamps, the integrity and exactly the tables, columns and
+  // views of a new one.
+  EXPECT_EQ(SchemaState(path), NewFileSchemaState(dir / "new.db"));
 }
 
 TEST(TrialDatabaseVersion2, CampaignRecordsItsInputsByContent) {

@@ -14,6 +14,8 @@ namespace sortie::app {
 namespace {
 
 using testing_support::FileBytes;
+using testing_support::NewFileSchemaState;
+using testing_support::SchemaState;
 using testing_support::Sql;
 using testing_support::TempDirectory;
 using testing_support::TestCampaignSpec;
@@ -115,12 +117,7 @@ TEST(TrialDatabaseVersion2, IsMigratedInPlaceForWritingAndItsCampaignGoesOn) {
     EXPECT_EQ(database.TrackerUsages(1), (std::vector<TrackerUsage>{usage}));
   }
   EXPECT_EQ(Sql(path, "PRAGMA user_version"), "3\n");
-  EXPECT_EQ(Sql(path, "SELECT value FROM meta WHERE key = 'schema_version'"), "3\n");
-  EXPECT_EQ(Sql(path, "PRAGMA integrity_check"), "ok\n");
-  const auto fresh = dir / "new.db";
-  { TrialDatabase database(fresh); }
-  const std::string schema = "SELECT type, name, sql FROM sqlite_schema ORDER BY type, name";
-  EXPECT_EQ(Sql(path, schema), Sql(fresh, schema));
+  EXPECT_EQ(SchemaState(path), NewFileSchemaState(dir / "new.db"));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <deque>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 #include <poll.h>
@@ -65,6 +66,8 @@ class ByteQueue {
 // only inside Receive and WaitReadable, with mutex_ held.
 class QueuedTransport : public Transport {
  public:
+  // False when the derived constructor could not open its socket or port (it said why).
+  bool ok() const { return ok_; }
   std::size_t Receive(std::span<std::uint8_t> out) final {
     const std::lock_guard lock(mutex_);
     RunReadyHandlers();
@@ -85,6 +88,12 @@ class QueuedTransport : public Transport {
   // WaitReadable waits out its timeout.
   int fd_ = -1;
 
+  // For a derived constructor that could not open: *error = why, and ok() is false.
+  void Fail(std::string* error, std::string why) {
+    *error = std::move(why);
+    ok_ = false;
+  }
+
  private:
   void RunReadyHandlers() {  // with mutex_ held
     io_.poll();
@@ -100,6 +109,8 @@ class QueuedTransport : public Transport {
     const std::lock_guard lock(mutex_);
     return queue_.empty();
   }
+
+  bool ok_ = true;
 };
 
 class UdpTransport final : public QueuedTransport {
@@ -112,15 +123,12 @@ class UdpTransport final : public QueuedTransport {
     if (!ec) socket_.set_option(asio::socket_base::reuse_address(true), ec);
     if (!ec) socket_.bind(local, ec);
     if (ec) {
-      *error = "cannot bind udp " + local.address().to_string() + ":" +
-               std::to_string(local.port()) + ": " + ec.message();
-      ok_ = false;
+      Fail(error, "cannot bind udp " + local.address().to_string() + ":" +
+                      std::to_string(local.port()) + ": " + ec.message());
       return;
     }
     Arm();
   }
-  bool ok() const { return ok_; }
-
   bool Send(std::span<const std::uint8_t> bytes) override {
     const std::lock_guard lock(mutex_);
     if (!remote_) return false;
@@ -163,7 +171,6 @@ class UdpTransport final : public QueuedTransport {
   bool fixed_remote_ = remote_.has_value();
   asio::ip::udp::endpoint sender_;
   std::array<std::uint8_t, 2048> datagram_{};
-  bool ok_ = true;
 };
 
 class SerialTransport final : public QueuedTransport {
@@ -179,14 +186,11 @@ class SerialTransport final : public QueuedTransport {
           asio::serial_port_base::flow_control(asio::serial_port_base::flow_control::none), ec);
     }
     if (ec) {
-      *error = "cannot open serial " + device + ": " + ec.message();
-      ok_ = false;
+      Fail(error, "cannot open serial " + device + ": " + ec.message());
       return;
     }
     Arm();
   }
-  bool ok() const { return ok_; }
-
   bool Send(std::span<const std::uint8_t> bytes) override {
     const std::lock_guard lock(mutex_);
     boost::system::error_code ec;
@@ -209,7 +213,6 @@ class SerialTransport final : public QueuedTransport {
   asio::serial_port port_;
   std::string device_;
   std::array<std::uint8_t, 512> chunk_{};
-  bool ok_ = true;
 };
 
 }  // namespace

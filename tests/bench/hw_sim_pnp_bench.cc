@@ -8,19 +8,12 @@
 
 #include "hw/sim/planar_pnp.h"
 #include "hw/sim/random_stream.h"
+#include "tests/hw/sim/plant_camera.h"
 
 namespace sortie::hw::sim {
 namespace {
 
 constexpr double kMarkerSize = 0.05;
-
-PinholeIntrinsics PlantCamera() {
-  PinholeIntrinsics k;
-  k.fx = k.fy = 0.5 * 1280.0 / std::tan(0.6);
-  k.cx = 640.0;
-  k.cy = 512.0;
-  return k;
-}
 
 std::vector<std::array<Eigen::Vector2d, 4>> NoisyViews(const PinholeIntrinsics& k) {
   RandomStream random(1, "pnp_bench");
@@ -47,7 +40,7 @@ std::vector<std::array<Eigen::Vector2d, 4>> NoisyViews(const PinholeIntrinsics& 
 }
 
 void BM_SolvePlanarPnp(benchmark::State& state) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = testing::PlantCameraIntrinsics();
   const std::vector<std::array<Eigen::Vector2d, 4>> views = NoisyViews(k);
   std::size_t i = 0;
   for (auto _ : state) {

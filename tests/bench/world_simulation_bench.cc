@@ -56,6 +56,15 @@ void CheckFlying(benchmark::State& state, const Simulation& sim) {
   state.counters["height_m"] = body.pose.translation().z();
 }
 
+// The vehicle at rest at the benchmarks' start, where each is teleported back every 4 s. (A
+// BodyState's velocities are zero by default; `{pose, {}, {}}` would leave them uninitialised, as
+// `{}` does not zero an Eigen vector.)
+BodyState AtRestAtStart() {
+  BodyState start;
+  start.pose = MakePose({-1.0, 0.0, 1.2});
+  return start;
+}
+
 // Hovering under the levelling wrench with the arm moving (shoulder 0.3 <-> 0.5 rad every 2 s),
 // teleported back to its start every 4 s: the robot's bodies are active, the packages rest on
 // the table (asleep after two seconds, as in a real trial).
@@ -70,7 +79,7 @@ void BM_WarehouseStep(benchmark::State& state) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
     StepLevelled(sim, world);
     ++step;
-    if (step % 4000 == 0) sim.SetQuadrotorState({MakePose({-1.0, 0.0, 1.2}), {}, {}});
+    if (step % 4000 == 0) sim.SetQuadrotorState(AtRestAtStart());
   }
   CheckFlying(state, sim);
   state.counters["real_time_factor"] = benchmark::Counter(
@@ -87,8 +96,7 @@ void BM_WarehouseStepFreeFlight(benchmark::State& state) {
   config.free_flight = true;
   Simulation sim(world, config, 0.3, 0.2);
   int step = 0;
-  BodyState start;  // at rest
-  start.pose = MakePose({-1.0, 0.0, 1.2});
+  const BodyState start = AtRestAtStart();
   for (auto _ : state) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
     StepLevelled(sim, world);
@@ -115,7 +123,7 @@ void BM_WarehouseStepNoSleeping(benchmark::State& state) {
   for (auto _ : state) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
     StepLevelled(sim, world);
-    if (++step % 4000 == 0) sim.SetQuadrotorState({MakePose({-1.0, 0.0, 1.2}), {}, {}});
+    if (++step % 4000 == 0) sim.SetQuadrotorState(AtRestAtStart());
   }
   CheckFlying(state, sim);
   state.counters["real_time_factor"] = benchmark::Counter(

@@ -140,14 +140,16 @@ TEST(AerodynamicsTest, RotorDragOpposesTheAirspeedInTheRotorPlane) {
   world.start_pose = MakePose({0.0, 0.0, 1.5});
   Simulation sim(world, {}, 0.0, 0.0);
   const double thrust = sim.RobotMass() * world.gravity;
-  sim.SetQuadrotorState({MakePose({0.0, 0.0, 1.5}), Eigen::Vector3d(1.0, 0.0, 0.0), {}});
+  sim.SetQuadrotorState(
+      {MakePose({0.0, 0.0, 1.5}), Eigen::Vector3d(1.0, 0.0, 0.0), Eigen::Vector3d::Zero()});
   sim.SetRotorWrench(thrust, Eigen::Vector3d::Zero());
   sim.Step();
   const Eigen::Vector3d drag = sim.Aerodynamics().rotor_drag;
   EXPECT_NEAR(drag.x(), -0.04 * thrust * 1.0, 1e-6);
   EXPECT_NEAR(drag.z(), 0.0, 1e-9);  // nothing along the thrust axis
   // Against a 1 m/s headwind at rest the drag pushes downwind.
-  sim.SetQuadrotorState({MakePose({0.0, 0.0, 1.5}), {}, {}});
+  sim.SetQuadrotorState(
+      {MakePose({0.0, 0.0, 1.5}), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
   sim.SetWindVelocity(Eigen::Vector3d(0.0, 1.0, 0.0));
   sim.Step();
   EXPECT_NEAR(sim.Aerodynamics().rotor_drag.y(), 0.04 * thrust, 0.01);

@@ -8,18 +8,12 @@
 #include <limits>
 
 #include "hw/sim/random_stream.h"
+#include "tests/hw/sim/plant_camera.h"
 
 namespace sortie::hw::sim {
 namespace {
 
-// The plant's camera (camera_model.h defaults: 1280 × 1024 px, 1.2 rad horizontal field of view).
-PinholeIntrinsics PlantCamera() {
-  PinholeIntrinsics k;
-  k.fx = k.fy = 0.5 * 1280.0 / std::tan(0.6);
-  k.cx = 640.0;
-  k.cy = 512.0;
-  return k;
-}
+using testing::PlantCameraIntrinsics;
 
 // A marker facing the camera (its z axis against the optical axis), tilted by `tilt_rad` about
 // `axis`, its centre at `centre` (camera frame).
@@ -57,7 +51,7 @@ double RotationAngle(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 // Noise-free corners of 500 seeded random poses (marker 3–20 cm, 0.2–4 m, tilted up to 1.2 rad
 // in any direction, anywhere in the image): the pose comes back to 1e-9 m and 1e-9 rad.
 TEST(PlanarPnp, RecoversRandomPosesFromExactCorners) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = PlantCameraIntrinsics();
   RandomStream random(1, "planar_pnp_test");
   int solved_count = 0;
   for (int trial = 0; trial < 500; ++trial) {
@@ -85,7 +79,7 @@ TEST(PlanarPnp, RecoversRandomPosesFromExactCorners) {
 // pixels (an 18 px marker, 0.3 px noise), not a solver defect, and the rule picks by the evidence
 // there.
 TEST(PlanarPnp, AFarFrontalMarkerHasTwoCandidatesAndTheLowerErrorOneIsChosen) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = PlantCameraIntrinsics();
   const double size = 0.05;
   const Eigen::Isometry3d truth =
       FacingPose(0.15, Eigen::Vector3d(1.0, 0.3, 0.0), Eigen::Vector3d(0.2, -0.1, 2.5));
@@ -130,7 +124,7 @@ TEST(PlanarPnp, AFarFrontalMarkerHasTwoCandidatesAndTheLowerErrorOneIsChosen) {
 // them (found at 2.6 and 2.4 m; the old solver put them at 7·10^11 and 334 m). IPPE solves both
 // within 5 cm and 0.1 rad of the truth (0.5 and 2 cm, 0.013 and 0.021 rad).
 TEST(PlanarPnp, ViewsTheOldSolverSentFarAwayAreSolvedNearTheTruth) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = PlantCameraIntrinsics();
   struct OldCase {
     double old_distance_m;
     std::array<Eigen::Vector2d, 4> pixels;
@@ -170,7 +164,7 @@ TEST(PlanarPnp, ViewsTheOldSolverSentFarAwayAreSolvedNearTheTruth) {
 // A pose farther than twice the camera's 4 m detection range is rejected: a 20 cm marker 9 m away
 // solves exactly without limits, and is "not detected" with the camera's.
 TEST(PlanarPnp, APoseBeyondTwiceTheDetectionRangeIsRejected) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = PlantCameraIntrinsics();
   const Eigen::Isometry3d far =
       FacingPose(0.3, Eigen::Vector3d::UnitY(), Eigen::Vector3d(0.1, 0.0, 9.0));
   const std::array<Eigen::Vector2d, 4> pixels = Project(far, 0.2, k);
@@ -184,7 +178,7 @@ TEST(PlanarPnp, APoseBeyondTwiceTheDetectionRangeIsRejected) {
 // Corners that no square can project to (one corner pulled 8 px inwards) have an RMS error far
 // above 3 σ for 0.3 px noise: rejected with the camera's limits, solved without.
 TEST(PlanarPnp, CornersNoSquareExplainsAreRejectedForThePixelNoise) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = PlantCameraIntrinsics();
   const Eigen::Isometry3d pose =
       FacingPose(0.2, Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.0, 0.0, 1.0));
   std::array<Eigen::Vector2d, 4> pixels = Project(pose, 0.06, k);
@@ -200,7 +194,7 @@ TEST(PlanarPnp, CornersNoSquareExplainsAreRejectedForThePixelNoise) {
 // Degenerate input is "not detected", never a crash or a pose: collinear corners (all four, or
 // three), repeated corners, NaN or infinite pixels, a zero or NaN size, zero focal length.
 TEST(PlanarPnp, DegenerateInputGivesNoPose) {
-  const PinholeIntrinsics k = PlantCamera();
+  const PinholeIntrinsics k = PlantCameraIntrinsics();
   const std::array<Eigen::Vector2d, 4> line = {Eigen::Vector2d(600, 500), Eigen::Vector2d(620, 505),
                                                Eigen::Vector2d(640, 510),
                                                Eigen::Vector2d(660, 515)};

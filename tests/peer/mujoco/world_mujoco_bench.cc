@@ -39,7 +39,10 @@ void BulletStep(benchmark::State& state, bool packages) {
     if (step % 2000 == 0) sim.SetJointTargets(0.3 + 0.2 * ((step / 2000) % 2), 0.2);
     StepLevelled(sim, world.robot, weight);
     ++step;
-    if (step % 4000 == 0) sim.SetQuadrotorState({world::MakePose(kStart), {}, {}});
+    if (step % 4000 == 0) {
+      sim.SetQuadrotorState(
+          {world::MakePose(kStart), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+    }
   }
   state.counters["real_time_factor"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * sim.time_step(), benchmark::Counter::kIsRate);

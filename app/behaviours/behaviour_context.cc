@@ -6,6 +6,8 @@
 #include <sstream>
 #include <vector>
 
+#include "app/behaviours/behaviour_notes.h"
+
 namespace sortie::app {
 
 namespace {
@@ -132,8 +134,8 @@ bool BehaviourContext::ServoEffectorTo(int marker, const Eigen::Isometry3d& mark
   const bool started =
       robot_.ServoToMarker(marker, goal_in_marker, marker_pose, clock_.Now(), slow);
   memory_.target_acquired = robot_.MarkerInWorld(marker).has_value();
-  Note(what, "marker " + std::to_string(marker) + " effector " + FormatVector(effector_target) +
-                 " body " + FormatVector(body_goal.translation()) +
+  Note(what, note::kMarkerPrefix + std::to_string(marker) + " effector " +
+                 FormatVector(effector_target) + " body " + FormatVector(body_goal.translation()) +
                  (started ? "" : " (refused: no pose estimate or no computer control)"));
   return started;
 }

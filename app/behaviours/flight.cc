@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/behaviours/behaviour_context.h"
+#include "app/behaviours/behaviour_notes.h"
 #include "app/behaviours/behaviour_registry.h"
 
 namespace sortie::app {
@@ -115,7 +116,7 @@ void GoHome(BehaviourContext& c, const Arguments& a, dsl::EventArguments) {
 void AbortControllers(BehaviourContext& c, const Arguments&, dsl::EventArguments) {
   c.robot().AbortUav();
   c.memory().target_kind = ServoTarget::kNone;
-  c.Note("abort_controllers", "hovering on the autopilot");
+  c.Note(note::kAbortControllers, "hovering on the autopilot");
 }
 
 void HoldPosition(BehaviourContext& c, const Arguments&, dsl::EventArguments) {
@@ -219,7 +220,7 @@ void RegisterFlightBehaviours(BehaviourRegistry& r) {
   r.Register(Action("go_home", kQuadrotor, "fly back to the stored home pose (packages in view)",
                     {Length("height", "the least height above the take-off point", 1.0)}, &GoHome,
                     true));
-  r.Register(Action("abort_controllers", kQuadrotor,
+  r.Register(Action(note::kAbortControllers, kQuadrotor,
                     "stop every active controller; the autopilot holds position (hover)", {},
                     &AbortControllers));
   r.Register(Action("hold_position", kQuadrotor,

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "app/behaviours/behaviour_context.h"
+#include "app/behaviours/behaviour_notes.h"
 #include "app/behaviours/behaviour_registry.h"
 
 namespace sortie::app {
@@ -20,10 +21,10 @@ void GripperRelease(BehaviourContext& c, const Arguments&, dsl::EventArguments) 
   MissionMemory& memory = c.memory();
   if (memory.held_marker) {
     memory.placed_markers.insert(*memory.held_marker);
-    c.Note("gripper_release", "package " + std::to_string(*memory.held_marker) +
-                                  " released: " + std::string(hw::ToString(result)));
+    c.Note(note::kGripperRelease, note::kPackagePrefix + std::to_string(*memory.held_marker) +
+                                      " released: " + std::string(hw::ToString(result)));
   } else {
-    c.Note("gripper_release", std::string(hw::ToString(result)));
+    c.Note(note::kGripperRelease, std::string(hw::ToString(result)));
   }
   memory.held_marker.reset();
   memory.carrying = false;
@@ -56,8 +57,9 @@ bool GripperEngaged(BehaviourContext& c, const Arguments& a, const dsl::Behaviou
   if (c.RaisesArguments(call) && memory.held_marker) {
     raised.push_back(dsl::Value::Integer(*memory.held_marker));
   }
-  c.Note("gripper_engaged",
-         memory.held_marker ? "package " + std::to_string(*memory.held_marker) : "contact");
+  c.Note(note::kGripperEngaged, memory.held_marker
+                                    ? note::kPackagePrefix + std::to_string(*memory.held_marker)
+                                    : "contact");
   return true;
 }
 
@@ -66,8 +68,9 @@ bool ObjectDropped(BehaviourContext& c, const Arguments&, const dsl::BehaviourCa
   const bool contact = c.robot().gripper().State().contact;
   MissionMemory& memory = c.memory();
   if (memory.carrying && !contact) {
-    c.Note("object_dropped",
-           memory.held_marker ? "package " + std::to_string(*memory.held_marker) : "package");
+    c.Note(note::kObjectDropped, memory.held_marker
+                                     ? note::kPackagePrefix + std::to_string(*memory.held_marker)
+                                     : "package");
     memory.carrying = false;
     memory.held_marker.reset();
     c.robot().SignalPayloadChange();
@@ -82,17 +85,17 @@ void RegisterGripperBehaviours(BehaviourRegistry& r) {
   constexpr auto kArm = Capability::kArm;
   r.Register(Action("gripper_grip", kArm, "turn the magnet wheel to the attracting position", {},
                     &GripperGrip));
-  r.Register(Action("gripper_release", kArm,
+  r.Register(Action(note::kGripperRelease, kArm,
                     "turn the magnet wheel by 90 deg to repel the held package", {},
                     &GripperRelease));
   r.Register(Guard("holding_object", kArm, "the gripper switch reports an attached package", {},
                    &HoldingObject));
-  r.Register(InternalAction("gripper_engaged", kArm,
+  r.Register(InternalAction(note::kGripperEngaged, kArm,
                             "the gripper switch has reported contact for a duration; the raised "
                             "event carries the package's marker ID",
                             {Duration("for", "how long the contact must last", 1.0)},
                             &GripperEngaged));
-  r.Register(InternalAction("object_dropped", kArm,
+  r.Register(InternalAction(note::kObjectDropped, kArm,
                             "the gripper switch lost contact while carrying", {}, &ObjectDropped));
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/behaviours/behaviour_context.h"
+#include "app/behaviours/behaviour_notes.h"
 #include "app/behaviours/behaviour_registry.h"
 
 namespace sortie::app {
@@ -34,7 +35,7 @@ bool ControllerCritical(BehaviourContext& c, const Arguments&, const dsl::Behavi
                         Raised&) {
   const bool critical = c.robot().uav_status() == controllers::ControllerStatus::kCritical;
   if (critical) {
-    c.Note("controller_critical",
+    c.Note(note::kControllerCritical,
            std::string(controllers::ToString(c.robot().uav_critical_reason())));
   }
   return critical;
@@ -56,7 +57,7 @@ bool MocapLost(BehaviourContext& c, const Arguments& a, const dsl::BehaviourCall
                Raised&) {
   const bool lost = c.robot().MotionCaptureAge(now) > a.Number("for");
   if (lost) {
-    c.Note("mocap_lost", "no pose for " + FormatNumber(c.robot().MotionCaptureAge(now)) + " s");
+    c.Note(note::kMocapLost, "no pose for " + FormatNumber(c.robot().MotionCaptureAge(now)) + " s");
   }
   return lost;
 }
@@ -96,7 +97,7 @@ void RegisterMonitorBehaviours(BehaviourRegistry& r) {
        Angle("yaw_tolerance", "the largest heading error", 5.0 * std::numbers::pi / 180.0)},
       &ControllerConverged));
   r.Register(InternalAction(
-      "controller_critical", kQuadrotor,
+      note::kControllerCritical, kQuadrotor,
       "the active controller reports a critical status (diverging, saturated, no input)", {},
       &ControllerCritical));
   r.Register(InternalAction(
@@ -106,7 +107,7 @@ void RegisterMonitorBehaviours(BehaviourRegistry& r) {
               "how the solves ended"),
        Duration("for", "how long the status must last", 0.0)},
       &MpcSolver));
-  r.Register(InternalAction("mocap_lost", kQuadrotor, "no motion-capture pose for a duration",
+  r.Register(InternalAction(note::kMocapLost, kQuadrotor, "no motion-capture pose for a duration",
                             {Duration("for", "the age of the last pose", 0.3)}, &MocapLost));
   r.Register(InternalAction("landed", kQuadrotor, "on the ground: low height and no vertical speed",
                             {Length("height", "the height under which it counts as ground", 0.05)},

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "app/behaviours/behaviour_context.h"
+#include "app/behaviours/behaviour_notes.h"
 #include "app/behaviours/behaviour_registry.h"
 
 namespace sortie::app {
@@ -59,11 +60,11 @@ void RegisterPackageBehaviours(BehaviourRegistry& r) {
   constexpr auto kArm = Capability::kArm;
   r.Register(Guard("object_available", kArm, "a package marker is visible in the workspace", {},
                    &ObjectAvailable));
-  r.Register(Guard("all_placed", kArm,
+  r.Register(Guard(guard::kAllPlaced, kArm,
                    "every package of the world has been placed (a trial's verdict observes the "
                    "world)",
                    {}, &AllPlaced));
-  r.Register(Guard("some_placed", kArm,
+  r.Register(Guard(guard::kSomePlaced, kArm,
                    "a package has been placed in its slot (a trial's verdict observes the world)",
                    {}, &SomePlaced));
   r.Register(InternalAction("object_detected", kArm,

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/behaviours/behaviour_context.h"
+#include "app/behaviours/behaviour_notes.h"
 #include "app/behaviours/behaviour_registry.h"
 #include "controllers/poke_reference.h"
 #include "controllers/polynomial_reference.h"
@@ -50,7 +51,7 @@ void VisualServoPrePick(BehaviourContext& c, const Arguments& a, dsl::EventArgum
   const world::Package* package = marker ? c.PackageByMarker(*marker) : nullptr;
   const auto marker_pose = marker ? c.robot().MarkerInWorld(*marker) : std::nullopt;
   if (package == nullptr || !marker_pose) {
-    c.Note("visual_servo_pre_pick", "refused: no package marker in view");
+    c.Note(note::kVisualServoPrePick, "refused: no package marker in view");
     c.robot().AbortUav();
     return;
   }
@@ -59,7 +60,7 @@ void VisualServoPrePick(BehaviourContext& c, const Arguments& a, dsl::EventArgum
   const Eigen::Vector3d plate_in_marker =
       (package->marker_in_package.inverse() * package->plate_in_package).translation();
   c.ServoEffectorTo(*marker, *marker_pose, plate_in_marker + offset, yaw_offset,
-                    "visual_servo_pre_pick");
+                    note::kVisualServoPrePick);
 }
 
 void PokeGrasp(BehaviourContext& c, const Arguments& a, dsl::EventArguments) {
@@ -70,13 +71,13 @@ void PokeGrasp(BehaviourContext& c, const Arguments& a, dsl::EventArguments) {
                                       ? c.PackageByMarker(memory.target_marker)
                                       : nullptr;
   if (package == nullptr) {
-    c.Note("poke_grasp", "refused: no package selected");
+    c.Note(note::kPokeGrasp, note::kNoPackageSelected);
     return;
   }
   // The plate from the servo's filtered marker estimate (the arm may hide the marker now).
   const auto live = c.robot().MarkerInWorld(memory.target_marker);
   if (!live) {
-    c.Note("poke_grasp",
+    c.Note(note::kPokeGrasp,
            "refused: marker " + std::to_string(memory.target_marker) + " not in view");
     return;
   }
@@ -101,8 +102,8 @@ void PokeGrasp(BehaviourContext& c, const Arguments& a, dsl::EventArguments) {
   controllers::PokeReference poke(body.translation(), -normal_out, yaw, poke_config);
   const bool started = c.robot().Track(
       std::make_unique<ApproachThenPoke>(std::move(approach), std::move(poke)), c.Now());
-  c.Note("poke_grasp", "plate " + FormatVector(plate.translation()) + " standoff " +
-                           FormatVector(body.translation()) + (started ? "" : " (refused)"));
+  c.Note(note::kPokeGrasp, "plate " + FormatVector(plate.translation()) + " standoff " +
+                               FormatVector(body.translation()) + (started ? "" : " (refused)"));
 }
 
 void VisualServoPrePlace(BehaviourContext& c, const Arguments& a, dsl::EventArguments) {
@@ -154,14 +155,14 @@ const char* const kYawOffset =
 
 void RegisterServoingBehaviours(BehaviourRegistry& r) {
   constexpr auto kArm = Capability::kArm;
-  r.Register(Action("visual_servo_pre_pick", kArm,
+  r.Register(Action(note::kVisualServoPrePick, kArm,
                     "servo to a pose relative to the closest package's marker, before picking",
                     {Length("dx", "effector offset from the plate along the marker's x", 0.0),
                      Length("dy", "effector offset from the plate along the marker's y", 0.0),
                      Length("dz", "effector offset out of the marker's face", 0.5),
                      Angle("yaw", kYawOffset, 0.0)},
                     &VisualServoPrePick, /*waits_for_outcome=*/true));
-  r.Register(Action("poke_grasp", kArm,
+  r.Register(Action(note::kPokeGrasp, kArm,
                     "pick: move the end effector onto the package plate and oscillate until it "
                     "engages",
                     {Length("amplitude", "the poke's amplitude A (§6.3.4)", 0.05),

@@ -180,12 +180,13 @@ void WriteTable(std::ostream& out, const std::vector<CampaignStatistics>& campai
   add("Max total time",
       [&](const CampaignStatistics& s) { return seconds(s.total_time, &SummaryStatistics::max); });
   add("Packages placed in their slot", [](const CampaignStatistics& s) {
-    return Ratio(s.counts.packages_placed, s.counts.packages_total,
-                 s.counts.packages_total > 0
-                     ? std::optional<double>(static_cast<double>(s.counts.packages_placed) /
-                                             s.counts.packages_total)
-                     : std::nullopt);
+    return Ratio(s.placed_observed, s.placed_observed_total, s.placed_rate);
   });
+  if (std::any_of(campaigns.begin(), campaigns.end(),
+                  [](const CampaignStatistics& s) { return s.hardware_placed_unobserved > 0; })) {
+    add("  hardware trials left out (unobserved)",
+        [](const CampaignStatistics& s) { return std::to_string(s.hardware_placed_unobserved); });
+  }
   // Table 6.3 reports the errors while picking; the whole flight's are Figure 6.10's.
   for (const bool picking : {true, false}) {
     for (const AxisDefinition& axis : kAxes) {
@@ -286,7 +287,10 @@ void WriteJson(std::ostream& out, const std::vector<CampaignStatistics>& campaig
         << JsonIntervals(s.overall_success_wilson, s.overall_success_clopper_pearson)
         << ", \"packages_total\": " << s.counts.packages_total
         << ", \"packages_picked\": " << s.counts.packages_picked
-        << ", \"packages_placed\": " << s.counts.packages_placed
+        << ", \"packages_placed\": " << s.placed_observed
+        << ", \"packages_placed_of\": " << s.placed_observed_total
+        << ", \"placed_rate\": " << JsonOptional(s.placed_rate)
+        << ", \"hardware_trials_placed_unobserved\": " << s.hardware_placed_unobserved
         << ", \"pick_success_rate\": " << JsonOptional(s.pick_success_rate)
         << ", \"pick_success_ci95\": "
         << JsonIntervals(s.pick_success_wilson, s.pick_success_clopper_pearson)
@@ -513,6 +517,21 @@ CampaignStatistics ComputeStatistics(const TrialDatabase& database, std::int64_t
     s.overall_success_wilson = WilsonInterval(s.counts.successes, s.counts.trials);
     s.overall_success_clopper_pearson = ClopperPearsonInterval(s.counts.successes, s.counts.trials);
   }
+  // Packages placed: the simulated world observed where they rest; hardware trials (no ground
+  // truth of the packages, stored as 0 placed) are left out.
+  s.placed_observed = s.counts.packages_placed;
+  s.placed_observed_total = s.counts.packages_total;
+  for (const int index : database.FinishedTrials(campaign_id)) {
+    if (!database.ReadHardwareTrial(campaign_id, index)) continue;
+    if (const std::optional<StoredTrial> trial = database.ReadTrial(campaign_id, index)) {
+      ++s.hardware_placed_unobserved;
+      s.placed_observed -= trial->result.packages_placed;
+      s.placed_observed_total -= trial->result.packages_total;
+    }
+  }
+  if (s.placed_observed_total > 0) {
+    s.placed_rate = static_cast<double>(s.placed_observed) / s.placed_observed_total;
+  }
   for (const PickRecord& pick : database.Picks(campaign_id)) {
     if (pick.pick_time) s.pick_times.push_back(*pick.pick_time);
     if (pick.place_time) s.total_times.push_back(*pick.place_time);
@@ -651,8 +670,13 @@ void WriteTrialCsv(std::ostream& out, const TrialDatabase& database,
           r.picks.begin(), r.picks.end(), [](const PickRecord& p) { return p.pick_time; }));
       out << s.campaign.id << "," << index << "," << stored->seed << ","
           << (r.outcome == TrialOutcome::kSuccess ? "success" : "failure") << ","
-          << CsvField(r.failure_mode) << "," << r.packages_placed << "," << r.packages_total << ","
-          << picked << "," << JsonNumber(r.sim_time) << "," << JsonNumber(r.wall_time);
+          << CsvField(r.failure_mode)
+          << ","
+          // Empty for a hardware trial: where its packages rest was not observed.
+          << (database.ReadHardwareTrial(s.campaign.id, index) ? std::string()
+                                                               : std::to_string(r.packages_placed))
+          << "," << r.packages_total << "," << picked << "," << JsonNumber(r.sim_time) << ","
+          << JsonNumber(r.wall_time);
       if (r.tracking) {
         const TrackingMetrics& m = *r.tracking;
         for (const double v :

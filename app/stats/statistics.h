@@ -8,6 +8,10 @@
 //    trials were given (sum of trials.packages_total);  Table 6.3's 91/101
 //  - overall success rate = trials with outcome 'success' / trials;  Table 6.3's 85/101
 //  - pick times: picks.pick_time of the packages that were held; total times: picks.place_time
+//  - packages placed in their slot: over the simulated trials only. Where a package came to rest
+//    is observed from the simulated world; a trial flown on hardware (the hardware_trials table)
+//    has no such ground truth and stores 0 placed, so it is left out of that ratio, and the
+//    table says how many trials were (hardware_placed_unobserved).
 //  - MAE per axis: the mean over trials of each trial's mean absolute error; its 95 % interval is
 //    the percentile bootstrap over trials, with a fixed seed, so the same database always gives
 //    the same interval.
@@ -48,7 +52,13 @@ struct AxisError {
 struct CampaignStatistics {
   CampaignRecord campaign;
   CampaignCounts counts;
-  std::optional<double> pick_success_rate;      // empty when no packages
+  std::optional<double> pick_success_rate;  // empty when no packages
+  // Packages placed in their slot, over the trials whose packages the world observed (simulated
+  // ones); hardware trials are counted in hardware_placed_unobserved instead.
+  int placed_observed = 0;
+  int placed_observed_total = 0;
+  std::optional<double> placed_rate;            // empty when no observed packages
+  int hardware_placed_unobserved = 0;           // hardware trials left out of the placed ratio
   std::optional<double> overall_success_rate;   // empty when no trials
   std::optional<SummaryStatistics> pick_time;   // s
   std::optional<SummaryStatistics> total_time;  // s

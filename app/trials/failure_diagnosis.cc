@@ -4,6 +4,9 @@
 #include <string>
 #include <string_view>
 
+#include "app/behaviours/behaviour_notes.h"
+#include "controllers/types.h"
+
 namespace sortie::app {
 
 namespace {
@@ -27,13 +30,23 @@ std::string Held(bool holding) {
   return holding ? "with a package reported held" : "with no package reported held";
 }
 
-// The controller status monitor's reason for a stale pose (controllers::ToString of
-// CriticalReason::kNoStateEstimate, as the controller_critical behaviour notes it).
-constexpr std::string_view kNoStateEstimate = "no state estimate";
+// The controller status monitor's reason for a stale pose, as the controller_critical behaviour
+// notes it.
+std::string_view NoStateEstimate() {
+  return controllers::ToString(controllers::CriticalReason::kNoStateEstimate);
+}
+
+// The first time the world had a plate against the gripper face within [from, to], if any.
+const PlateContact* ContactWithin(const DiagnosisInputs& inputs, double from, double to) {
+  for (const PlateContact& contact : inputs.plate_contacts) {
+    if (contact.end >= from && contact.start <= to) return &contact;
+  }
+  return nullptr;
+}
 
 // Whether the package a note names ("package 3") rests in its destination slot at the end.
 bool RestsInItsSlot(const DiagnosisInputs& inputs, const std::string& detail) {
-  constexpr std::string_view kPrefix = "package ";
+  constexpr std::string_view kPrefix = note::kPackagePrefix;
   if (detail.rfind(kPrefix, 0) != 0 || detail.size() == kPrefix.size()) return false;
   int marker = 0;
   for (std::size_t i = kPrefix.size(); i < detail.size(); ++i) {
@@ -54,64 +67,88 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
   bool holding = false;
   bool engaged_in_cycle = false;
   bool grasping = false;
+  // The grasp attempts since the last time the switch reported a plate (or since the last
+  // attempts ran out): when the first began, and how many.
+  double attempts_since = 0.0;
+  int attempts = 0;
   if (inputs.trace != nullptr) {
     for (const dsl::TraceRecord& record : *inputs.trace) {
       if (record.kind == dsl::TraceRecord::Kind::kNote) {
         const std::string& note = record.event;
-        if (note == "controller_critical" && record.detail == kNoStateEstimate) {
+        if (note == note::kControllerCritical && record.detail == NoStateEstimate()) {
           // The controller lost its pose, and the pose comes from motion capture only.
           first.Offer(record.time, fm::kMotionCaptureLost,
-                      "controller_critical" + At(record.time) + ": " + record.detail + ", " +
+                      note::kControllerCritical + At(record.time) + ": " + record.detail + ", " +
                           Held(holding) + " (the pose comes from motion capture)");
-        } else if (note == "controller_critical") {
+        } else if (note == note::kControllerCritical) {
           first.Offer(record.time, fm::kControllerFailed,
-                      "controller_critical" + At(record.time) + ": " + record.detail);
-        } else if (note == "mocap_lost") {
-          first.Offer(record.time, fm::kMotionCaptureLost,
-                      "mocap_lost" + At(record.time) + ", " + Held(holding) + ": " + record.detail);
-        } else if (note == "object_dropped") {
+                      note::kControllerCritical + At(record.time) + ": " + record.detail);
+        } else if (note == note::kMocapLost) {
+          first.Offer(
+              record.time, fm::kMotionCaptureLost,
+              note::kMocapLost + At(record.time) + ", " + Held(holding) + ": " + record.detail);
+        } else if (note == note::kObjectDropped) {
           // A drop the mission recovered from (the package was picked again and rests in its
           // slot) is not what failed the trial.
           if (!RestsInItsSlot(inputs, record.detail)) {
             first.Offer(record.time, fm::kGripperFailedToHold,
-                        "object_dropped" + At(record.time) + ": " + record.detail);
+                        note::kObjectDropped + At(record.time) + ": " + record.detail);
           }
           holding = false;
-        } else if (note == "gripper_engaged") {
+        } else if (note == note::kGripperEngaged) {
           holding = true;
           engaged_in_cycle = true;
-        } else if (note == "gripper_release") {
+          attempts = 0;
+        } else if (note == note::kGripperRelease) {
           holding = false;
-        } else if (note == "visual_servo_pre_pick") {
+        } else if (note == note::kVisualServoPrePick) {
           engaged_in_cycle = false;
           grasping = false;
-        } else if (note == "poke_grasp" && record.detail.rfind("refused", 0) != 0) {
+        } else if (note == note::kPokeGrasp && record.detail.rfind(note::kRefused, 0) != 0) {
           grasping = true;
+          if (attempts++ == 0) attempts_since = record.time;
         }
       } else if (record.kind == dsl::TraceRecord::Kind::kRetryExhausted && grasping &&
                  !engaged_in_cycle) {
-        first.Offer(record.time, fm::kGripperSwitchFailed,
-                    "grasp retries exhausted" + At(record.time) +
-                        " without the contact switch reporting the plate (" + record.detail + ")");
+        // The switch never reported a plate. Whether one touched the face is the world's
+        // physics: only then did the switch fail to report it.
+        const std::string spent = "grasp retries exhausted" + At(record.time) + " (" +
+                                  record.detail + ") without the contact switch reporting the " +
+                                  "plate in " + std::to_string(attempts) + " attempt(s) since " +
+                                  std::to_string(attempts_since) + " s";
+        if (const PlateContact* touched = ContactWithin(inputs, attempts_since, record.time)) {
+          first.Offer(record.time, fm::kGripperSwitchFailed,
+                      spent + ", though the plate" +
+                          (touched->marker >= 0 ? " of package " + std::to_string(touched->marker)
+                                                : std::string()) +
+                          " lay against the gripper face from " + std::to_string(touched->start) +
+                          " s to " + std::to_string(touched->end) + " s");
+        } else {
+          first.Offer(record.time, fm::kGraspMissed,
+                      spent + "; no plate touched the gripper face in them");
+        }
+        attempts = 0;
       }
     }
   }
   for (const HealthObservation& health : inputs.health) {
-    if (health.driver == "camera" && !health.recovered) {
+    if (health.driver == kCameraDriver && !health.recovered) {
       first.Offer(health.time, fm::kCameraStopped, "camera not responding" + At(health.time));
     }
   }
   // Motion capture unresponsive: the trace tells whether a package was held then.
   for (const HealthObservation& health : inputs.health) {
-    if (health.driver != "motion_capture" || health.recovered || inputs.trace == nullptr) {
+    if (health.driver != kMotionCaptureDriver || health.recovered || inputs.trace == nullptr) {
       continue;
     }
     bool held = false;
     for (const dsl::TraceRecord& record : *inputs.trace) {
       if (record.time > health.time) break;
       if (record.kind != dsl::TraceRecord::Kind::kNote) continue;
-      if (record.event == "gripper_engaged") held = true;
-      if (record.event == "gripper_release" || record.event == "object_dropped") held = false;
+      if (record.event == note::kGripperEngaged) held = true;
+      if (record.event == note::kGripperRelease || record.event == note::kObjectDropped) {
+        held = false;
+      }
     }
     first.Offer(health.time, fm::kMotionCaptureLost,
                 "motion capture not responding" + At(health.time) + ", " + Held(held));

@@ -1,7 +1,9 @@
 // The failure mode of a failed trial, diagnosed from what was observed (issue 16), never from
 // what was injected: the monitors that fired in the trace (the behaviours' notes), the drivers'
-// health as the robot saw it, and where the packages came to rest in the world. This file and its
-// .cc must not include or read the fault injector's record (hw/sim/fault_injector.h); a test
+// health as the robot saw it, whether the world's physics ever put a package's plate against the
+// gripper face, and where the packages came to rest in the world. The inputs are gathered by
+// app/trials/diagnosis_observer.h and app/trials/pick_observer.h. None of these files, nor the
+// verdict, may include or read the fault injector's record (hw/sim/fault_injector.h); a test
 // (tests/app/trials/failure_diagnosis_test.cc) fails if they do.
 //
 // Rules, earliest observed evidence first (times on the mission clock):
@@ -14,7 +16,10 @@
 //   object_dropped note, unless that package rests in its slot at the end (re-picked and placed)
 //                                                 → gripper_failed_to_hold
 //   a grasp whose attempts ran out with no gripper_engaged note (the switch never reported
-//   the plate)                                    → gripper_switch_failed
+//   the plate), and the world had a plate against the gripper face during one of those
+//   attempts (it touched; the switch did not say so)  → gripper_switch_failed
+//   the same, but no plate ever touched the face in those attempts (the poke missed the plate:
+//   nothing says the switch failed)              → grasp_missed
 // and, with no such event, from where the packages rest at the end:
 //   a package released but not in its destination slot → object_misplaced
 //   a package never picked, resting outside the pick area → object_out_of_workspace
@@ -41,10 +46,21 @@ struct PackageRest {
 // A driver the robot saw stop responding (its DriverStatus): when, and whether it responded
 // again later. Only a driver that stopped for good is evidence; a dropout it came back from is
 // evidence only through what the mission saw of it (a mocap_lost note, a stale pose).
+inline constexpr char kCameraDriver[] = "camera";
+inline constexpr char kMotionCaptureDriver[] = "motion_capture";
 struct HealthObservation {
-  std::string driver;      // "camera", "motion_capture"
+  std::string driver;      // kCameraDriver, kMotionCaptureDriver
   double time = 0.0;       // s, mission clock
   bool recovered = false;  // responding again before the trial ended
+};
+
+// A time a package's plate lay against the gripper face, from the world's physics (the
+// simulation's own contact test: with the plant's magnet a plate flush against the face, attached
+// or not; with the ideal latch, a plate attached), whatever the gripper's switch driver reported.
+struct PlateContact {
+  double start = 0.0;  // s, mission clock: the first physics step in contact
+  double end = 0.0;    // s: the last step in contact (the trial's end if still in contact)
+  int marker = -1;     // the package's marker when the world names it, else -1
 };
 
 struct DiagnosisInputs {
@@ -52,6 +68,7 @@ struct DiagnosisInputs {
   std::vector<PickRecord> picks;
   std::vector<PackageRest> packages;
   std::vector<HealthObservation> health;
+  std::vector<PlateContact> plate_contacts;  // in time order, not overlapping
 };
 
 struct Diagnosis {

@@ -4,6 +4,8 @@
 #include <string>
 #include <string_view>
 
+#include "app/behaviours/behaviour_notes.h"
+
 namespace sortie::app {
 
 namespace {
@@ -41,8 +43,8 @@ std::vector<PickRecord> PicksFromTrace(const std::vector<dsl::TraceRecord>& trac
     if (record.kind != dsl::TraceRecord::Kind::kNote) continue;
     const std::string_view what = record.event;
     const std::string_view detail = record.detail;
-    if (what == "visual_servo_pre_pick") {
-      const auto marker = LeadingId(detail, "marker ");
+    if (what == note::kVisualServoPrePick) {
+      const auto marker = LeadingId(detail, note::kMarkerPrefix);
       if (!marker) continue;  // refused: no package in view
       if (open < 0 || picks[open].object_marker != *marker) {
         // A package dropped earlier is picked again: its record counts the new attempt.
@@ -62,19 +64,19 @@ std::vector<PickRecord> PicksFromTrace(const std::vector<dsl::TraceRecord>& trac
         open = static_cast<int>(picks.size()) - 1;
         cycle_start = record.time;
       }
-    } else if (what == "poke_grasp") {
-      if (detail != "refused: no package selected" && open >= 0) ++picks[open].attempts;
-    } else if (what == "gripper_engaged") {
-      const auto marker = LeadingId(detail, "package ");
+    } else if (what == note::kPokeGrasp) {
+      if (detail != note::kNoPackageSelected && open >= 0) ++picks[open].attempts;
+    } else if (what == note::kGripperEngaged) {
+      const auto marker = LeadingId(detail, note::kPackagePrefix);
       if (marker && !held) {
         held = marker;
         if (open >= 0) picks[open].pick_time = record.time - cycle_start;
       }
-    } else if (what == "gripper_release") {
+    } else if (what == note::kGripperRelease) {
       if (held && open >= 0) picks[open].place_time = record.time - cycle_start;
       held.reset();
       open = -1;
-    } else if (what == "object_dropped") {
+    } else if (what == note::kObjectDropped) {
       held.reset();
       open = -1;
     }
@@ -92,11 +94,11 @@ std::vector<TimeInterval> PickingIntervals(const std::vector<dsl::TraceRecord>& 
   for (const dsl::TraceRecord& record : trace) {
     if (record.kind != dsl::TraceRecord::Kind::kNote) continue;
     const std::string_view what = record.event;
-    if (what == "visual_servo_pre_pick") {
+    if (what == note::kVisualServoPrePick) {
       close(record.time);
-      if (LeadingId(record.detail, "marker ")) open = record.time;  // not "refused: ..."
-    } else if (what == "gripper_engaged" || what == "abort_controllers" ||
-               what == "object_dropped" || what == "gripper_release") {
+      if (LeadingId(record.detail, note::kMarkerPrefix)) open = record.time;  // not "refused: ..."
+    } else if (what == note::kGripperEngaged || what == note::kAbortControllers ||
+               what == note::kObjectDropped || what == note::kGripperRelease) {
       close(record.time);
     }
   }

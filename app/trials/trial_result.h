@@ -39,6 +39,10 @@ inline constexpr std::string_view kManual = "manual";    // a (simulated) safety
 // The trial ended without reaching an outcome the mission declares: landed, rested in a safe
 // state, out of time, or a final state without an outcome.
 inline constexpr std::string_view kMissionIncomplete = "mission_incomplete";
+// A grasp's attempts ran out with no plate ever touching the gripper face (the world's physics):
+// the poke missed the plate (a servo to a wrong marker pose, a plate knocked away), which no row
+// of Table 6.4 names. A switch that did not report a plate that touched is gripper_switch_failed.
+inline constexpr std::string_view kGraspMissed = "grasp_missed";
 // The mission reached a final state declared `success` but a `success when` condition failed.
 inline constexpr std::string_view kSuccessConditionUnmet = "success_condition_unmet";
 }  // namespace failure_mode
@@ -57,6 +61,7 @@ inline std::string_view FailureModeDescription(std::string_view mode) {
   if (mode == fm::kCrash) return "Vehicle crashed (collision or fall)";
   if (mode == fm::kTimeout) return "Trial ran out of time";
   if (mode == fm::kManual) return "Safety pilot took manual control";
+  if (mode == fm::kGraspMissed) return "Grasp attempts ran out without touching the plate";
   if (mode == fm::kMissionIncomplete) return "Mission ended without reaching its outcome";
   if (mode == fm::kSuccessConditionUnmet) return "A success condition did not hold at the end";
   return "";

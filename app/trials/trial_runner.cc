@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "app/behaviours/behaviour_library.h"
+#include "app/trials/diagnosis_observer.h"
 #include "app/trials/pick_observer.h"
 #include "app/trials/sample_recorder.h"
 #include "app/trials/trial_verdict.h"
@@ -55,24 +56,16 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
 
   int last_state = engine->state();
   bool flew = false;
-  // Each time the robot saw a driver stop responding, and whether it came back (for the
-  // diagnosis).
-  std::vector<HealthObservation> health;
-  auto observe_health = [&health](const std::string& driver, const hw::DriverStatus& status,
-                                  double now) {
-    HealthObservation* last = nullptr;
-    for (HealthObservation& seen : health) {
-      if (seen.driver == driver) last = &seen;
-    }
-    const bool down = status.health == hw::DriverHealth::kNotResponding;
-    if (down && (last == nullptr || last->recovered)) health.push_back({driver, now, false});
-    if (!down && last != nullptr) last->recovered = true;
-  };
+  // For the diagnosis: each time the robot saw a driver stop responding, and whether it came
+  // back; and when the world had a plate against the gripper face.
+  DriverHealthObserver health;
+  PlateContactObserver plate;
   double safe_since = 0.0;
   TrialEnding ending;
 
   for (std::int64_t n = 1;; ++n) {
     hardware.Step();
+    plate.Observe(hardware.simulation());
     const double now = hardware.time();
     clock.Set(now);
     if (n % control_every == 0) robot.Update(now);
@@ -98,8 +91,8 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
     const hw::AutopilotState autopilot = hardware.autopilot().State();
     flew = flew || autopilot.mode != hw::FlightMode::kLanded;
     if (flew) {
-      observe_health("camera", hardware.tracker().Status(), now);
-      observe_health("motion_capture", hardware.motion_capture().Status(), now);
+      health.Observe(kCameraDriver, hardware.tracker().Status(), now);
+      health.Observe(kMotionCaptureDriver, hardware.motion_capture().Status(), now);
     }
     const int state = engine->state();
     if (hardware.simulation().Crash().crashed) {
@@ -157,23 +150,9 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   };
   MissionVerdict(model, ending, call_holds, &result);
   // A failure the mission cannot name takes the cause diagnosed from what was observed.
-  DiagnosisInputs inputs;
-  inputs.trace = &trace.records();
-  inputs.picks = packages.picks;
-  inputs.health = health;
-  const world::Simulation& simulation = hardware.simulation();
-  for (int i = 0; i < simulation.package_count(); ++i) {
-    const world::Package& package = setup.world.packages[static_cast<std::size_t>(i)];
-    const std::optional<int> slot = simulation.PackageSlot(i);
-    const Eigen::Vector3d at = simulation.PackageState(i).pose.translation();
-    const world::Slot* resting = slot ? setup.world.FindSlot(*slot) : nullptr;
-    inputs.packages.push_back(
-        {package.marker_id, slot && *slot == package.destination_slot, setup.world.InPickArea(at),
-         (resting != nullptr ? "in slot " + resting->name + ", " : std::string()) + "at (" +
-             std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " +
-             std::to_string(at.z()) + ") m"});
-  }
-  AttachDiagnosis(DiagnoseFailure(inputs), &result);
+  AttachDiagnosis(DiagnoseFailure(ObserveDiagnosis(trace.records(), packages, health, plate,
+                                                   setup.world, hardware.simulation())),
+                  &result);
   if (setup.keep_trace) {
     result.trace = trace.Take();
     // Engine records and behaviour notes interleave in the order they happened.

@@ -1,5 +1,7 @@
 #include "app/trials/trial_verdict.h"
 
+#include "app/behaviours/behaviour_notes.h"
+
 namespace sortie::app {
 
 namespace {
@@ -85,8 +87,8 @@ void MissionVerdict(const dsl::MissionModel& model, const TrialEnding& ending,
 }
 
 std::optional<bool> ObservedGuard(const dsl::BehaviourCall& call, const PackageTally& packages) {
-  if (call.name == "all_placed") return packages.placed == packages.total;
-  if (call.name == "some_placed") return packages.placed > 0;
+  if (call.name == guard::kAllPlaced) return packages.placed == packages.total;
+  if (call.name == guard::kSomePlaced) return packages.placed > 0;
   return std::nullopt;
 }
 

@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <sstream>
 
 #include "app/stats/statistics.h"
+#include "hw/sim/fault_scenario.h"
 #include "tests/app/database_test_support.h"
 
 namespace sortie::app {
@@ -54,6 +56,29 @@ TEST(InjectedFaults, RoundTripThroughTheTrialDatabase) {
       (std::vector<InjectedVsDiagnosed>{{0, "camera_stopped", "camera_stops", true},
                                         {0, "camera_stopped", "object_misplaced_on_shelf", false},
                                         {1, "", "", false}}));
+}
+
+// The confusion matrix names the faults as the fault scenario parser does (app/stats cannot
+// include hw/sim, so this test ties the two): each Table 6.4 kind maps to its own described
+// failure mode, every other kind to none.
+TEST(ConfusionMatrix, EveryTable64FaultKindMapsToADescribedMode) {
+  constexpr int kTable64Kinds = 7;  // hw/sim/fault_scenario.h: "The first seven are ... Table 6.4"
+  const auto kinds = hw::sim::AllFaultKinds();
+  ASSERT_EQ(static_cast<int>(kinds.size()), hw::sim::kFaultKindCount);
+  std::set<std::string_view> modes;
+  for (int i = 0; i < hw::sim::kFaultKindCount; ++i) {
+    const std::string_view fault = hw::sim::FaultName(kinds[i]);
+    const std::string_view mode = Table64ModeOfFault(fault);
+    if (i < kTable64Kinds) {
+      EXPECT_FALSE(mode.empty()) << fault;
+      EXPECT_FALSE(FailureModeDescription(mode).empty()) << fault << " -> " << mode;
+      EXPECT_TRUE(modes.insert(mode).second) << fault << " shares " << mode;
+    } else {
+      EXPECT_TRUE(mode.empty()) << fault << " is outside Table 6.4";
+    }
+  }
+  // A missed grasp is diagnosed from the physics; no fault stands for it.
+  EXPECT_FALSE(modes.contains(failure_mode::kGraspMissed));
 }
 
 TEST(ConfusionMatrix, CountsEachEffectiveFaultAgainstTheDiagnosis) {

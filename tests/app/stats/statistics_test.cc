@@ -475,5 +475,49 @@ TEST(Statistics, TrialCsvHasOneRowPerTrial) {
   EXPECT_NE(text.find("\n1,0,1000,success,,1,1,1,40.0,2.0,0.01,"), std::string::npos) << text;
 }
 
+// A hardware trial has no ground truth of where its packages rest (stored as 0 placed while its
+// verdict comes from the robot's belief): the placed ratio leaves it out and says so, and the
+// trial CSV leaves its placed cell empty, so "2/2 succeeded, 1/2 placed" cannot be read as
+// measured.
+TEST(Statistics, HardwareTrialsAreLeftOutOfThePlacedRatio) {
+  TempDirectory dir("hardware_placed");
+  const auto path = dir / "sortie.db";
+  {
+    TrialDatabase database(path);
+    const std::int64_t campaign = database.CreateCampaign(TestCampaignSpec(2, 1));
+    TrialResult simulated;
+    simulated.outcome = TrialOutcome::kSuccess;
+    simulated.packages_placed = 4;
+    simulated.packages_total = 4;
+    simulated.sim_time = 100.0;
+    database.WriteTrial(campaign, 0, 1, simulated);
+    TrialResult flown = simulated;
+    flown.packages_placed = 0;  // unobservable on hardware (app/hardware/hardware_trial.cc)
+    database.WriteTrial(campaign, 1, 2, flown);
+    database.MarkHardwareTrial(campaign, 1, {"robot.toml", "[robot]\n", "autopilot mavlink"});
+  }
+  const TrialDatabase database(path, {.mode = TrialDatabase::Mode::kReadOnly});
+  const CampaignStatistics s = ComputeStatistics(database, 1);
+  EXPECT_EQ(s.counts.successes, 2);
+  EXPECT_EQ(s.placed_observed, 4);
+  EXPECT_EQ(s.placed_observed_total, 4);
+  ASSERT_TRUE(s.placed_rate);
+  EXPECT_DOUBLE_EQ(*s.placed_rate, 1.0);
+  EXPECT_EQ(s.hardware_placed_unobserved, 1);
+  std::ostringstream table;
+  WriteStatistics(table, {s}, StatisticsFormat::kTable);
+  EXPECT_NE(table.str().find("hardware trials left out (unobserved)"), std::string::npos)
+      << table.str();
+  EXPECT_EQ(table.str().find("4/8"), std::string::npos) << table.str();
+  std::ostringstream json;
+  WriteStatistics(json, {s}, StatisticsFormat::kJson);
+  EXPECT_NE(json.str().find("\"hardware_trials_placed_unobserved\": 1"), std::string::npos)
+      << json.str();
+  std::ostringstream csv;
+  WriteTrialCsv(csv, database, {s});
+  EXPECT_NE(csv.str().find("\n1,0,1,success,,4,4,"), std::string::npos) << csv.str();
+  EXPECT_NE(csv.str().find("\n1,1,2,success,,,4,"), std::string::npos) << csv.str();
+}
+
 }  // namespace
 }  // namespace sortie::app

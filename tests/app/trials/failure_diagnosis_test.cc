@@ -23,12 +23,14 @@ dsl::TraceRecord Note(double time, const std::string& name, const std::string& d
 std::optional<Diagnosis> Diagnose(const std::vector<dsl::TraceRecord>& trace,
                                   std::vector<PackageRest> packages = {},
                                   std::vector<PickRecord> picks = {},
-                                  std::vector<HealthObservation> health = {}) {
+                                  std::vector<HealthObservation> health = {},
+                                  std::vector<PlateContact> plate_contacts = {}) {
   DiagnosisInputs inputs;
   inputs.trace = &trace;
   inputs.packages = std::move(packages);
   inputs.picks = std::move(picks);
   inputs.health = std::move(health);
+  inputs.plate_contacts = std::move(plate_contacts);
   return DiagnoseFailure(inputs);
 }
 
@@ -39,11 +41,16 @@ std::string ReadSource(const std::string& relative) {
   return text.str();
 }
 
-// The diagnosis and the verdict that uses it never include or read the fault injector's record.
+// The diagnosis, the code that gathers its inputs (the diagnosis observers, the pick observer)
+// and the verdict that uses it never include or read the fault injector's record. (The trial
+// runner does, for the injected_faults table; it calls ObserveDiagnosis with the world, the
+// drivers' statuses and the trace.)
 TEST(FailureDiagnosisTest, TheDiagnosisCodeCannotReadTheFaultRecord) {
   for (const std::string file :
        {"app/trials/failure_diagnosis.h", "app/trials/failure_diagnosis.cc",
-        "app/trials/trial_verdict.h", "app/trials/trial_verdict.cc"}) {
+        "app/trials/diagnosis_observer.h", "app/trials/diagnosis_observer.cc",
+        "app/trials/pick_observer.h", "app/trials/pick_observer.cc", "app/trials/trial_verdict.h",
+        "app/trials/trial_verdict.cc"}) {
     const std::string text = ReadSource(file);
     ASSERT_FALSE(text.empty()) << file;
     for (const std::string forbidden : {"fault_injector", "fault_scenario", "FaultRecord",
@@ -64,6 +71,18 @@ TEST(FailureDiagnosisTest, TheDiagnosisCodeCannotReadTheFaultRecord) {
   const std::string diagnosis =
       ReadSource("app/trials/failure_diagnosis.cc") + ReadSource("app/trials/failure_diagnosis.h");
   EXPECT_EQ(diagnosis.find("#include \"hw/"), std::string::npos);
+  // The observers see the drivers' status type, never the simulated hardware (hw/sim).
+  const std::string observers = ReadSource("app/trials/diagnosis_observer.cc") +
+                                ReadSource("app/trials/diagnosis_observer.h") +
+                                ReadSource("app/trials/pick_observer.cc") +
+                                ReadSource("app/trials/pick_observer.h");
+  EXPECT_EQ(observers.find("#include \"hw/sim/"), std::string::npos);
+  // The runner hands the diagnosis what ObserveDiagnosis gathered, and fills nothing in itself.
+  const std::string runner = ReadSource("app/trials/trial_runner.cc");
+  ASSERT_FALSE(runner.empty());
+  EXPECT_NE(runner.find("DiagnoseFailure(ObserveDiagnosis("), std::string::npos);
+  EXPECT_EQ(runner.find("DiagnosisInputs"), std::string::npos);
+  EXPECT_EQ(runner.find("inputs."), std::string::npos);
 }
 
 TEST(FailureDiagnosisTest, AControllerCriticalNoteIsAControllerFailure) {
@@ -159,15 +178,49 @@ TEST(FailureDiagnosisTest, WhereThePackagesRestDiagnosesMisplacedAndOutOfWorkspa
   EXPECT_FALSE(Diagnose({}, {{11, true, false, "in slot low_left"}}, {placed}));
 }
 
-TEST(FailureDiagnosisTest, GraspRetriesSpentWithoutContactAreASwitchFailure) {
+dsl::TraceRecord Exhausted(double time) {
   dsl::TraceRecord exhausted;
   exhausted.kind = dsl::TraceRecord::Kind::kRetryExhausted;
-  exhausted.time = 40.0;
+  exhausted.time = time;
   exhausted.detail = "Picking 3/3";
-  const auto diagnosis = Diagnose({Note(5.0, "visual_servo_pre_pick", "marker 11"),
-                                   Note(8.0, "poke_grasp", "marker 11"), exhausted});
+  return exhausted;
+}
+
+// Retries spent without the switch reporting a plate that the world put against the gripper
+// face: the switch failed to report it.
+TEST(FailureDiagnosisTest, GraspRetriesSpentWhileThePlateTouchedAreASwitchFailure) {
+  const std::vector<dsl::TraceRecord> trace = {Note(5.0, "visual_servo_pre_pick", "marker 11"),
+                                               Note(8.0, "poke_grasp", "plate (1, 2, 0.8)"),
+                                               Exhausted(40.0)};
+  const auto diagnosis = Diagnose(trace, {}, {}, {}, {{9.5, 28.0, 11}});
   ASSERT_TRUE(diagnosis);
   EXPECT_EQ(diagnosis->failure_mode, failure_mode::kGripperSwitchFailed);
+  EXPECT_NE(diagnosis->evidence.find("package 11"), std::string::npos) << diagnosis->evidence;
+}
+
+// The same retries with no plate ever against the face: the grasp missed, and nothing says
+// anything about the switch.
+TEST(FailureDiagnosisTest, GraspRetriesSpentWithoutTouchingThePlateAreAMissedGrasp) {
+  const std::vector<dsl::TraceRecord> trace = {Note(5.0, "visual_servo_pre_pick", "marker 11"),
+                                               Note(8.0, "poke_grasp", "plate"),
+                                               Note(20.0, "visual_servo_pre_pick", "marker 11"),
+                                               Note(23.0, "poke_grasp", "plate"), Exhausted(40.0)};
+  const auto missed = Diagnose(trace);
+  ASSERT_TRUE(missed);
+  EXPECT_EQ(missed->failure_mode, failure_mode::kGraspMissed);
+  EXPECT_NE(missed->evidence.find("2 attempt(s)"), std::string::npos) << missed->evidence;
+  EXPECT_FALSE(FailureModeDescription(failure_mode::kGraspMissed).empty());
+  // A plate held before these attempts (the previous package, placed at 4 s) is not a touch in
+  // them; one in the first of them is.
+  EXPECT_EQ(Diagnose(trace, {}, {}, {}, {{1.0, 4.0, 12}})->failure_mode,
+            failure_mode::kGraspMissed);
+  EXPECT_EQ(Diagnose(trace, {}, {}, {}, {{1.0, 4.0, 12}, {10.0, 11.0, 11}})->failure_mode,
+            failure_mode::kGripperSwitchFailed);
+  // A grasp the switch reported is neither.
+  EXPECT_FALSE(
+      Diagnose({Note(5.0, "visual_servo_pre_pick", "marker 11"), Note(8.0, "poke_grasp", "plate"),
+                Note(9.0, "gripper_engaged", "package 11"), Exhausted(40.0)},
+               {}, {}, {}, {{8.5, 30.0, 11}}));
 }
 
 }  // namespace

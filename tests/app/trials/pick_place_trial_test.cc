@@ -413,6 +413,61 @@ TEST(PickPlaceTrial, APackageMovedOffThePickAreaIsNotLookedForEvenWhenInView) {
   EXPECT_EQ(PickOf(result, 1), nullptr) << Faults(result);
 }
 
+// A world whose package 1 sits on the crate (outside the pick area) from the start and whose
+// table holds package 2 only. The world file refuses such a package ("the robot would never look
+// for it"), so the test moves it in the loaded description.
+std::unique_ptr<Loaded> LoadWithAPackageOnTheCrate(const std::string& scenario_text = "") {
+  auto loaded = scenario_text.empty() ? Load() : LoadWithScenario(scenario_text);
+  if (!loaded) return nullptr;
+  world::WorldDescription& world = loaded->setup.world;
+  world.packages.resize(2);  // package_1, package_2
+  const world::StaticObject* crate = nullptr;
+  for (const world::StaticObject& object : world.statics) {
+    if (object.name == "crate") crate = &object;
+  }
+  EXPECT_NE(crate, nullptr);
+  if (crate == nullptr) return nullptr;
+  // On the crate's top face (crate 0.5 m high, package 0.12 m).
+  world.packages[0].pose.translation() = crate->pose.translation() + Eigen::Vector3d(0, 0, 0.31);
+  EXPECT_FALSE(world.InPickArea(world.packages[0].pose.translation()));
+  loaded->setup.max_sim_time = kFaultTrialTime;
+  return loaded;
+}
+
+// With no fault injected at all, the diagnosis is earned from where the packages rest: package 1
+// was never picked and rests outside the pick area.
+TEST(PickPlaceTrial, APackageOutsideThePickAreaFromTheStartIsOutOfWorkspaceWithoutAnyFault) {
+  auto loaded = LoadWithAPackageOnTheCrate();
+  ASSERT_TRUE(loaded);
+  ASSERT_TRUE(loaded->setup.faults.faults.empty());
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
+  EXPECT_TRUE(result.faults_injected.empty()) << Faults(result);
+  EXPECT_EQ(result.outcome, TrialOutcome::kFailure) << Faults(result);
+  EXPECT_EQ(result.failure_mode, failure_mode::kObjectOutOfWorkspace) << Faults(result);
+  EXPECT_NE(result.failure_detail.find("package 1 was never picked"), std::string::npos)
+      << Faults(result);
+  EXPECT_EQ(PickOf(result, 1), nullptr) << Faults(result);
+  EXPECT_EQ(result.packages_placed, 1) << Faults(result);  // package 2
+}
+
+// A fault that starts but never changes anything is not blamed: the switch is stuck open before
+// the robot reaches any plate (its reading never differs from the world's contact), and the
+// trial fails for what was observed, package 1 out of the workspace, not gripper_switch_failed.
+TEST(PickPlaceTrial, AFaultThatDoesNotTakeEffectIsNotBlamed) {
+  auto loaded = LoadWithAPackageOnTheCrate(
+      "[faults.gripper_switch_fails_to_detect]
+"
+      "window = [0.0, 5.0]
+");
+  ASSERT_TRUE(loaded);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
+  ASSERT_EQ(result.faults_injected.size(), 1u) << Faults(result);
+  EXPECT_EQ(result.faults_injected[0].fault, "gripper_switch_fails_to_detect");
+  EXPECT_FALSE(result.faults_injected[0].took_effect) << Faults(result);
+  EXPECT_EQ(result.failure_mode, failure_mode::kObjectOutOfWorkspace) << Faults(result);
+  EXPECT_EQ(result.packages_placed, 1) << Faults(result);
+}
+
 TEST(PickPlaceTrial, CameraStoppingMidPickEndsSafely) {
   // The camera stops during the first pick (the grip starts at ~10 s) and never comes back.
   auto loaded = LoadWithScenario(

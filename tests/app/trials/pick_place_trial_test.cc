@@ -455,10 +455,8 @@ TEST(PickPlaceTrial, APackageOutsideThePickAreaFromTheStartIsOutOfWorkspaceWitho
 // trial fails for what was observed, package 1 out of the workspace, not gripper_switch_failed.
 TEST(PickPlaceTrial, AFaultThatDoesNotTakeEffectIsNotBlamed) {
   auto loaded = LoadWithAPackageOnTheCrate(
-      "[faults.gripper_switch_fails_to_detect]
-"
-      "window = [0.0, 5.0]
-");
+      "[faults.gripper_switch_fails_to_detect]\n"
+      "window = [0.0, 5.0]\n");
   ASSERT_TRUE(loaded);
   const TrialResult result = RunTrial(loaded->setup, kPickSeed);
   ASSERT_EQ(result.faults_injected.size(), 1u) << Faults(result);

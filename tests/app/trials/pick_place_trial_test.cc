@@ -350,6 +350,9 @@ TEST(PickPlaceTrial, GripperSwitchFailingForGoodEndsSafely) {
   EXPECT_EQ(result.final_state, "Hovering");
   EXPECT_EQ(result.packages_placed, 0);
   EXPECT_TRUE(Fired(result, "Reset")) << Faults(result);
+  // Earned from the physics: the world had the plate against the face, the switch said nothing.
+  EXPECT_NE(result.failure_detail.find("lay against the gripper face"), std::string::npos)
+      << Faults(result);
 }
 
 // When the first Pick state of a fault-free trial of seed `seed` starts (s), or -1.

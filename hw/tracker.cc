@@ -1,12 +1,59 @@
 #include "hw/tracker.h"
 
+#include <algorithm>
+#include <utility>
+
 namespace sortie::hw {
 
 MarkerMemory::MarkerMemory(MarkerMemoryConfig config, std::string_view no_frames_reason)
     : config_(config), no_frames_reason_(no_frames_reason) {}
 
+namespace {
+
+double RotationBetween(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+}  // namespace
+
 void MarkerMemory::Saw(int id, const Eigen::Isometry3d& pose_in_camera, double time_s) {
-  last_seen_[id] = Seen{pose_in_camera, time_s};
+  last_seen_[id] = Seen{pose_in_camera, time_s, config_.branch_evidence_cap};
+}
+
+void MarkerMemory::Saw(const MarkerSighting& sighting, double time_s) {
+  const double sigma = config_.corner_noise_px;
+  if (!sighting.mirror || !(sigma > 0.0)) {
+    Saw(sighting.id, sighting.best.pose_in_camera, time_s);
+    return;
+  }
+  // ℓ(a over b): the log-likelihood ratio of two solutions of one view (the class comment).
+  auto log_likelihood_ratio = [sigma](const MarkerPoseSolution& a, const MarkerPoseSolution& b) {
+    return 2.0 * (b.rms_error_px * b.rms_error_px - a.rms_error_px * a.rms_error_px) /
+           (sigma * sigma);
+  };
+  const MarkerPoseSolution& best = sighting.best;
+  const MarkerPoseSolution& mirror = *sighting.mirror;
+  const auto track = last_seen_.find(sighting.id);
+  const bool tracked =
+      track != last_seen_.end() && time_s - track->second.time_s <= config_.forget_after_s;
+  const MarkerPoseSolution* branch = &best;
+  const MarkerPoseSolution* other = &mirror;
+  double evidence = 0.0;
+  if (tracked) {
+    const Eigen::Isometry3d& last = track->second.pose_in_camera;
+    if (RotationBetween(mirror.pose_in_camera, last) < RotationBetween(best.pose_in_camera, last)) {
+      std::swap(branch, other);
+    }
+    evidence = track->second.evidence;
+  }
+  evidence =
+      std::min(evidence + log_likelihood_ratio(*branch, *other), config_.branch_evidence_cap);
+  if (evidence < 0.0) {
+    std::swap(branch, other);
+    evidence = -evidence;
+  }
+  if (branch != &best) ++mirror_reports_;
+  last_seen_[sighting.id] = Seen{branch->pose_in_camera, time_s, evidence};
 }
 
 TrackerOutput MarkerMemory::Output(double now_s) const {

@@ -8,8 +8,10 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -48,10 +50,36 @@ class Tracker {
   virtual Eigen::Isometry3d CameraInBody() const = 0;
 };
 
-// The timeouts of a marker tracker's memory, s.
+// One pose of a planar marker solved from its four image corners, with how well it fits them.
+struct MarkerPoseSolution {
+  Eigen::Isometry3d pose_in_camera = Eigen::Isometry3d::Identity();
+  double rms_error_px = 0.0;  // RMS over the four corners of |reprojected − detected|, px
+};
+
+// A marker in one frame. A planar square's pose is ambiguous from one view: the reprojection
+// error has two local minima, the true pose and its mirror tilt about the viewing ray (IPPE,
+// Collins & Bartoli 2014), nearly equal for a small, far or frontal marker, so that with pixel
+// noise the lower-error one is the mirror in a good share of frames (a 5 cm marker at 0.9 m and
+// 0.28 rad off-axis: one frame in ten, its orientation 0.55 rad off). `best` is the lower-error
+// solution; `mirror` the other one where it is a plausible pose too (in front of the camera and
+// within the detector's limits), empty where the view is unambiguous or the solver gives one.
+struct MarkerSighting {
+  int id = 0;
+  MarkerPoseSolution best;
+  std::optional<MarkerPoseSolution> mirror;
+};
+
+// The timeouts of a marker tracker's memory, s, and what it knows of its detector's noise.
 struct MarkerMemoryConfig {
   double frame_timeout_s = 0.5;  // no frame for longer: the output is invalid (kNotResponding)
   double forget_after_s = 1.0;   // a marker not seen for longer drops out of the list
+  // σ of a detected corner's pixel coordinates (the detector's calibration), px. 0: unknown, and
+  // an ambiguous sighting reports its lower-error solution (no evidence is weighed).
+  double corner_noise_px = 0.0;
+  // Bound on the evidence (nats) a track keeps for its branch, so that a track that was wrong for
+  // long (the marker turned, or was carried) changes branch within a few frames of contrary
+  // evidence.
+  double branch_evidence_cap = 20.0;
 };
 
 // What every marker tracker remembers between frames (hw/sim/ar_marker_tracker.h,
@@ -61,27 +89,47 @@ struct MarkerMemoryConfig {
 // markers seen at most forget_after_s ago with their ages (ascending id); Status(now_s) is
 // kNotResponding with `no_frames_reason` (static text) past frame_timeout_s. A hidden marker only
 // ages. Times are seconds on the caller's clock.
+//
+// An ambiguous sighting (MarkerSighting::mirror) is resolved over frames, not by one frame's
+// lower error. A marker seen within forget_after_s is a track with a branch: of the sighting's
+// two solutions, the one whose orientation is nearer the track's last is its branch (the camera
+// turns little in a frame; the two solutions lie 2× the marker's tilt off the viewing ray
+// apart). With Gaussian corner noise of σ = corner_noise_px the log-likelihood ratio of the two
+// solutions is ℓ = (SSE_other − SSE_branch) / (2σ²) = 2 (rms_other² − rms_branch²) / σ² (SSE
+// the sum of the four corners' squared residuals, 4 rms²). The track sums ℓ over its frames
+// (its evidence, at most branch_evidence_cap); when the sum falls below zero the other branch is
+// the likelier and the track changes to it (its evidence then −sum). A new track, or a sighting
+// with one plausible solution, starts from the frame's own evidence. The reported pose is the
+// branch's solution of the latest frame; ambiguous sightings resolved to the other branch than
+// the lower-error one are counted (mirror_reports()).
 class MarkerMemory {
  public:
   MarkerMemory(MarkerMemoryConfig config, std::string_view no_frames_reason);
 
   // A frame arrived at `time_s` (with or without markers in it).
   void OnFrame(double time_s) { last_frame_s_ = time_s; }
-  // Marker `id` was seen at `pose_in_camera` (optical frame) at `time_s`.
+  // Marker `id` was seen at `pose_in_camera` (optical frame) at `time_s`: an unambiguous pose.
   void Saw(int id, const Eigen::Isometry3d& pose_in_camera, double time_s);
+  // A sighting whose pose may be ambiguous (the class comment).
+  void Saw(const MarkerSighting& sighting, double time_s);
 
   TrackerOutput Output(double now_s) const;
   DriverStatus Status(double now_s) const;
+
+  // Ambiguous sightings reported by their higher-error solution, the track's branch.
+  std::uint64_t mirror_reports() const { return mirror_reports_; }
 
  private:
   struct Seen {
     Eigen::Isometry3d pose_in_camera;
     double time_s;
+    double evidence = 0.0;  // nats for the branch of pose_in_camera
   };
   MarkerMemoryConfig config_;
   std::string_view no_frames_reason_;
   std::map<int, Seen> last_seen_;
   double last_frame_s_ = -std::numeric_limits<double>::infinity();
+  std::uint64_t mirror_reports_ = 0;
 };
 
 }  // namespace sortie::hw

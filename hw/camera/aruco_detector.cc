@@ -73,36 +73,48 @@ std::vector<MarkerObservation> ArucoDetector::Detect(const cv::Mat& image) const
     const bool repeated = std::any_of(observations.begin(), observations.end(),
                                       [&](const MarkerObservation& o) { return o.id == ids[i]; });
     if (repeated || corners[i].size() != 4) continue;
-    cv::Vec3d rvec;
-    cv::Vec3d tvec;
     const std::vector<cv::Point2d> image_points(corners[i].begin(), corners[i].end());
-    if (!cv::solvePnP(model, image_points, camera_matrix, calibration_.distortion, rvec, tvec,
-                      false, cv::SOLVEPNP_IPPE_SQUARE)) {
-      continue;
+    std::vector<cv::Mat> rvecs;
+    std::vector<cv::Mat> tvecs;
+    cv::solvePnPGeneric(model, image_points, camera_matrix, calibration_.distortion, rvecs, tvecs,
+                        false, cv::SOLVEPNP_IPPE_SQUARE);
+    std::vector<MarkerPoseSolution> solutions;
+    for (std::size_t s = 0; s < rvecs.size() && s < tvecs.size(); ++s) {
+      const cv::Vec3d rvec(rvecs[s]);
+      const cv::Vec3d tvec(tvecs[s]);
+      if (!(tvec[2] > 0.0)) continue;  // behind the camera: a degenerate solution
+      std::vector<cv::Point2d> reprojected;
+      cv::projectPoints(model, rvec, tvec, camera_matrix, calibration_.distortion, reprojected);
+      double squared = 0.0;
+      for (int c = 0; c < 4; ++c) {
+        const cv::Point2d d =
+            reprojected[static_cast<std::size_t>(c)] - image_points[static_cast<std::size_t>(c)];
+        squared += d.dot(d);
+      }
+      const double rms = std::sqrt(squared / 4.0);
+      if (!(rms <= config_.max_reprojection_error_px)) continue;
+      cv::Matx33d rotation;
+      cv::Rodrigues(rvec, rotation);
+      Eigen::Matrix3d r;
+      cv::cv2eigen(rotation, r);
+      MarkerPoseSolution solution;
+      solution.pose_in_camera.linear() = r;
+      solution.pose_in_camera.translation() = Eigen::Vector3d(tvec[0], tvec[1], tvec[2]);
+      solution.rms_error_px = rms;
+      solutions.push_back(solution);
     }
-    if (!(tvec[2] > 0.0)) continue;  // behind the camera: a degenerate solution
-    std::vector<cv::Point2d> reprojected;
-    cv::projectPoints(model, rvec, tvec, camera_matrix, calibration_.distortion, reprojected);
-    double squared = 0.0;
-    for (int c = 0; c < 4; ++c) {
-      const cv::Point2d d =
-          reprojected[static_cast<std::size_t>(c)] - image_points[static_cast<std::size_t>(c)];
-      squared += d.dot(d);
-    }
-    const double rms = std::sqrt(squared / 4.0);
-    if (rms > config_.max_reprojection_error_px) continue;
-
-    cv::Matx33d rotation;
-    cv::Rodrigues(rvec, rotation);
-    Eigen::Matrix3d r;
-    cv::cv2eigen(rotation, r);
+    if (solutions.empty()) continue;
+    std::sort(solutions.begin(), solutions.end(),
+              [](const MarkerPoseSolution& a, const MarkerPoseSolution& b) {
+                return a.rms_error_px < b.rms_error_px;
+              });
     MarkerObservation observation;
     observation.id = ids[i];
-    observation.pose_in_camera.linear() = r;
-    observation.pose_in_camera.translation() = Eigen::Vector3d(tvec[0], tvec[1], tvec[2]);
+    observation.pose_in_camera = solutions[0].pose_in_camera;
+    observation.reprojection_error_px = solutions[0].rms_error_px;
+    if (solutions.size() > 1) observation.mirror = solutions[1];
     for (int c = 0; c < 4; ++c)
       observation.corners[static_cast<std::size_t>(c)] = corners[i][static_cast<std::size_t>(c)];
-    observation.reprojection_error_px = rms;
     observations.push_back(observation);
   }
   std::sort(observations.begin(), observations.end(),

@@ -1,5 +1,6 @@
 // ArUco marker detection (OpenCV contrib's cv::aruco, 4.6) with each marker's pose from its four
-// corners: solvePnP with the IPPE_SQUARE solver on the undistorted corners' square model, the
+// corners: solvePnPGeneric with the IPPE_SQUARE solver (both of its solutions, the lower-error one
+// first) on the undistorted corners' square model, the
 // same model as cv::aruco::estimatePoseSingleMarkers (marker frame at the centre, x right, y up,
 // z out of the printed face toward the camera; corners in aruco's order top-left, top-right,
 // bottom-right, bottom-left).
@@ -11,18 +12,25 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <opencv2/aruco.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hw/camera/camera_calibration.h"
+#include "hw/tracker.h"
 
 namespace sortie::hw::camera {
 
 struct MarkerObservation {
   int id = 0;
-  Eigen::Isometry3d pose_in_camera = Eigen::Isometry3d::Identity();
-  std::array<cv::Point2f, 4> corners;  // pixels, aruco order
-  double reprojection_error_px = 0.0;  // RMS over the four corners
+  Eigen::Isometry3d pose_in_camera = Eigen::Isometry3d::Identity();  // the lower-error solution
+  std::array<cv::Point2f, 4> corners;                                // pixels, aruco order
+  double reprojection_error_px = 0.0;                                // RMS over the four corners
+  // IPPE_SQUARE's other solution (the mirror tilt about the viewing ray) where it passes the same
+  // checks: the tracker resolves the ambiguity over frames (hw/tracker.h, MarkerSighting).
+  std::optional<MarkerPoseSolution> mirror;
+
+  MarkerSighting Sighting() const { return {id, {pose_in_camera, reprojection_error_px}, mirror}; }
 };
 
 struct ArucoDetectorConfig {

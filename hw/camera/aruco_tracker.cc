@@ -8,16 +8,17 @@ namespace sortie::hw::camera {
 ArucoTracker::ArucoTracker(ArucoTrackerConfig config, ArucoDetector detector)
     : config_(std::move(config)),
       detector_(std::move(detector)),
-      memory_(
-          {.frame_timeout_s = config_.frame_timeout_s, .forget_after_s = config_.forget_after_s},
-          "no camera frames within timeout") {}
+      memory_({.frame_timeout_s = config_.frame_timeout_s,
+               .forget_after_s = config_.forget_after_s,
+               .corner_noise_px = config_.corner_noise_px},
+              "no camera frames within timeout") {}
 
 void ArucoTracker::ProcessFrame(const cv::Mat& frame, double time_s) {
   now_s_ = std::max(now_s_, time_s);
   if (frame.empty()) return;
   memory_.OnFrame(time_s);
   for (const MarkerObservation& observation : detector_.Detect(frame)) {
-    memory_.Saw(observation.id, observation.pose_in_camera, time_s);
+    memory_.Saw(observation.Sighting(), time_s);
   }
 }
 

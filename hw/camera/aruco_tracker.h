@@ -20,6 +20,10 @@ namespace sortie::hw::camera {
 struct ArucoTrackerConfig {
   double frame_timeout_s = 0.5;
   double forget_after_s = 1.0;
+  // σ of a detected corner, px (sub-pixel refined corners of a sharp image: a few tenths): the
+  // weight of the evidence that resolves an ambiguous pose over frames (hw/tracker.h). 0: each
+  // frame's lower-error pose.
+  double corner_noise_px = 0.5;
   Eigen::Isometry3d camera_in_body = Eigen::Isometry3d::Identity();
 };
 

@@ -95,6 +95,8 @@ CameraConfig ParseCameraConfig(const toml::table& root, std::vector<ConfigProble
       number(0.001, 60.0, config.tracker.frame_timeout_s);
     } else if (key == "forget_after_s") {
       number(0.0, 600.0, config.tracker.forget_after_s);
+    } else if (key == "corner_noise_px") {
+      number(0.0, 10.0, config.tracker.corner_noise_px);
     } else if (key == "camera_in_body_xyz_m") {
       if (!ReadVector3(node, xyz)) Add(problems, node, key, "expected [x, y, z] in m");
     } else if (key == "camera_in_body_rpy_rad") {

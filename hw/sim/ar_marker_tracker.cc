@@ -8,7 +8,7 @@ ArMarkerTracker::ArMarkerTracker(ArMarkerTrackerConfig config)
 void ArMarkerTracker::OnFrame(double time_s, const std::vector<MarkerDetection>& detections) {
   memory_.OnFrame(time_s);
   for (const MarkerDetection& detection : detections) {
-    memory_.Saw(detection.id, detection.pose_in_camera, time_s);
+    memory_.Saw(detection.Sighting(), time_s);
   }
 }
 

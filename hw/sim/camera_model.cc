@@ -129,11 +129,16 @@ std::optional<MarkerDetection> CameraModel::ObservePinhole(const Eigen::Isometry
   }
   // A pose beyond twice the detection range, or whose corners reproject worse than 3 σ_px, is a
   // wrong solve, not a detection (planar_pnp.h).
-  const std::optional<Eigen::Isometry3d> pose = SolvePlanarPnp(
-      pixels, marker.size_m, k,
-      PlanarPnpLimits::ForCamera(config_.max_range_m, config_.pinhole.pixel_noise_px));
-  if (!pose) return std::nullopt;
-  return MarkerDetection{marker.id, *pose};
+  const PlanarPnpLimits limits =
+      PlanarPnpLimits::ForCamera(config_.max_range_m, config_.pinhole.pixel_noise_px);
+  const std::optional<PlanarPoseCandidates> solved =
+      SolvePlanarPnpCandidates(pixels, marker.size_m, k);
+  if (!solved || !limits.Admit(solved->candidates[0])) return std::nullopt;
+  const PlanarPoseCandidate& best = solved->candidates[0];
+  const PlanarPoseCandidate& other = solved->candidates[1];
+  MarkerDetection detection{marker.id, best.pose, best.rms_error_px, std::nullopt};
+  if (limits.Admit(other)) detection.mirror = MarkerPoseSolution{other.pose, other.rms_error_px};
+  return detection;
 }
 
 }  // namespace sortie::hw::sim

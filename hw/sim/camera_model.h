@@ -13,10 +13,12 @@
 // of view and the image width, square pixels, principal point at the image centre), each pixel
 // gets N(0, σ_px²) noise, the marker is detected only when all corners fall inside the image and
 // its image perimeter is at least min_perimeter_rate × the larger image side, and its pose is
-// solved from the noisy corners (planar_pnp.h: IPPE's two candidates, the lower-error one; not
-// detected when that one lies beyond 2 × max_range_m or reprojects worse than 3 σ_px). The error
-// then grows with distance and obliquity by itself, as the thesis notes ("dependent on the
-// distance").
+// solved from the noisy corners (planar_pnp.h: IPPE's two candidates; the lower-error one is the
+// detection, not detected when it lies beyond 2 × max_range_m or reprojects worse than 3 σ_px;
+// the other one goes with it as the mirror where it passes the same limits, as a real detector's
+// pose solver reports both, e.g. OpenCV's solvePnPGeneric). The error then grows with distance
+// and obliquity by itself, as the thesis notes ("dependent on the distance"), and the mirror pose
+// wins a share of frames, as it does on a real camera.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -28,6 +30,7 @@
 
 #include "hw/sim/planar_pnp.h"
 #include "hw/sim/random_stream.h"
+#include "hw/tracker.h"
 
 namespace sortie::hw::sim {
 
@@ -59,6 +62,13 @@ struct MarkerInWorld {
 struct MarkerDetection {
   int id = 0;
   Eigen::Isometry3d pose_in_camera = Eigen::Isometry3d::Identity();
+  // Pinhole mode: the RMS reprojection error of pose_in_camera, and IPPE's other candidate where
+  // it passes the same limits (hw/tracker.h, MarkerSighting: the tracker resolves the ambiguity
+  // over frames). Empty in the plain noise mode, whose pose is not ambiguous.
+  double rms_error_px = 0.0;
+  std::optional<MarkerPoseSolution> mirror;
+
+  MarkerSighting Sighting() const { return {id, {pose_in_camera, rms_error_px}, mirror}; }
 };
 
 // line_of_sight(from, to): nothing blocks the segment (world frame).

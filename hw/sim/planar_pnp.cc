@@ -251,12 +251,14 @@ std::optional<Eigen::Isometry3d> SolvePlanarPnp(const Pixels& pixels, double siz
   const std::optional<PlanarPoseCandidates> solved = SolvePlanarPnpCandidates(pixels, size_m, k);
   if (!solved) return std::nullopt;
   const PlanarPoseCandidate& chosen = solved->candidates[0];
-  const double distance = chosen.pose.translation().norm();
-  if (!(distance >= limits.min_distance_m && distance <= limits.max_distance_m) ||
-      !(chosen.rms_error_px <= limits.max_rms_px)) {
-    return std::nullopt;
-  }
+  if (!limits.Admit(chosen)) return std::nullopt;
   return chosen.pose;
+}
+
+bool PlanarPnpLimits::Admit(const PlanarPoseCandidate& candidate) const {
+  const double distance = candidate.pose.translation().norm();
+  return candidate.in_front && distance >= min_distance_m && distance <= max_distance_m &&
+         candidate.rms_error_px <= max_rms_px;
 }
 
 }  // namespace sortie::hw::sim

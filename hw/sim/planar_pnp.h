@@ -86,6 +86,9 @@ struct PlanarPnpLimits {
 
   // The camera model's limits: distance in [0, 2 × detection_range_m], RMS ≤ 3 σ_px + 1e-6 px.
   static PlanarPnpLimits ForCamera(double detection_range_m, double pixel_noise_px);
+
+  // In front of the camera, its distance within [min, max] and its RMS error at most max_rms_px.
+  bool Admit(const PlanarPoseCandidate& candidate) const;
 };
 
 // The marker's pose in the camera frame (the chosen candidate), or nullopt when the input is

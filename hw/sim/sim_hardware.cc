@@ -165,6 +165,9 @@ SimHardwareConfig WithPlant(SimHardwareConfig config, const world::WorldDescript
     pinhole.pixel_noise_px = plant.camera.pixel_noise_px;
     pinhole.min_perimeter_rate = plant.camera.min_perimeter_rate;
     config.tracker.latency_s = plant.camera.latency_s;
+    // The tracker's calibration knows its detector's corner noise: it weighs the two poses of an
+    // ambiguous view by it (hw/tracker.h, MarkerMemory).
+    config.tracker.tracker.corner_noise_px = plant.camera.pixel_noise_px;
   }
   return config;
 }

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace sortie::hw {
 namespace {
 
@@ -60,6 +62,110 @@ TEST(MarkerMemoryTest, HealthyUntilFrameTimeoutAfterTheLastFrameThenNotRespondin
   EXPECT_EQ(silent.health, DriverHealth::kNotResponding);
   EXPECT_EQ(silent.last_update_s, 1.0);
   EXPECT_EQ(silent.reason, "no test frames");
+}
+
+// An ambiguous view (MarkerSighting): the true pose turned by `tilt` about x, its mirror by −tilt.
+Eigen::Isometry3d Tilted(double tilt) {
+  Eigen::Isometry3d pose = At(0.0);
+  pose.linear() = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  return pose;
+}
+
+constexpr double kTilt = 0.28;  // rad: the two solutions lie 0.56 rad apart
+constexpr double kSigma = 0.3;  // px
+
+// A sighting of marker 5 with the true pose fitting with `true_rms` and its mirror with
+// `mirror_rms`; `best` is whichever fits better, as a pose solver reports them.
+MarkerSighting Sighting(double true_rms, double mirror_rms) {
+  const MarkerPoseSolution truth{Tilted(kTilt), true_rms};
+  const MarkerPoseSolution mirror{Tilted(-kTilt), mirror_rms};
+  if (true_rms <= mirror_rms) return {5, truth, mirror};
+  return {5, mirror, truth};
+}
+
+double TiltOf(const TrackerOutput& output) {
+  const TrackedMarker* marker = output.Find(5);
+  if (marker == nullptr) return std::nan("");
+  return Eigen::AngleAxisd(marker->pose_in_camera.linear()).angle() *
+         Eigen::AngleAxisd(marker->pose_in_camera.linear()).axis().x();
+}
+
+MarkerMemoryConfig Weighing() {
+  return {.frame_timeout_s = 0.5, .forget_after_s = 1.0, .corner_noise_px = kSigma};
+}
+
+TEST(MarkerMemoryBranchTest, ATrackKeepsItsBranchThroughFramesInWhichTheMirrorFitsBetter) {
+  MarkerMemory memory(Weighing(), "no frames");
+  // ℓ per frame = 2 (r_other² − r_branch²) / σ²: truth favoured by 2 (0.4² − 0.15²) / 0.09 ≈ 3.1.
+  for (int frame = 0; frame < 5; ++frame) {
+    memory.Saw(Sighting(0.15, 0.4), 0.1 * frame);
+    EXPECT_NEAR(TiltOf(memory.Output(0.1 * frame)), kTilt, 1e-12);
+  }
+  // The mirror fits a little better in one frame: the lower-error rule would report
+  // it (ℓ ≈ −0.6); the track weighs it against the 5 frames before and keeps the true branch.
+  memory.Saw(Sighting(0.3, 0.25), 0.5);
+  EXPECT_NEAR(TiltOf(memory.Output(0.5)), kTilt, 1e-12);
+  EXPECT_EQ(memory.mirror_reports(), 1u);
+}
+
+TEST(MarkerMemoryBranchTest,
+     ATrackThatStartedOnTheMirrorChangesToTheBranchThatFitsBetterOverFrames) {
+  MarkerMemory memory(Weighing(), "no frames");
+  memory.Saw(Sighting(0.3, 0.25), 0.0);  // first sighting: the mirror fits better
+  EXPECT_NEAR(TiltOf(memory.Output(0.0)), -kTilt, 1e-12);
+  memory.Saw(Sighting(0.15, 0.4), 0.1);  // the truth fits far better: the sum turns
+  EXPECT_NEAR(TiltOf(memory.Output(0.1)), kTilt, 1e-12);
+  EXPECT_EQ(memory.mirror_reports(), 0u);  // each frame reported its lower-error solution
+}
+
+TEST(MarkerMemoryBranchTest, TheBranchFollowsOrientationWhicheverSolutionTheSolverListsFirst) {
+  MarkerMemory memory(Weighing(), "no frames");
+  memory.Saw(Sighting(0.1, 0.5), 0.0);  // strong evidence for the truth
+  // Ten frames in which the mirror is a touch better each time: together they outweigh it, but
+  // not before the evidence of the first frame (2 (0.25 − 0.01) / 0.09 ≈ 5.3) is spent.
+  int reported_truth = 0;
+  for (int frame = 1; frame <= 10; ++frame) {
+    memory.Saw(Sighting(0.3, 0.28), 0.1 * frame);  // ℓ ≈ −0.26 per frame for the truth
+    if (std::abs(TiltOf(memory.Output(0.1 * frame)) - kTilt) < 1e-12) ++reported_truth;
+  }
+  EXPECT_EQ(reported_truth, 10);  // 10 × 0.26 ≈ 2.6 < 5.3: still the truth
+  for (int frame = 11; frame <= 40; ++frame) memory.Saw(Sighting(0.3, 0.28), 0.1 * frame);
+  EXPECT_NEAR(TiltOf(memory.Output(4.0)), -kTilt, 1e-12);  // the evidence turned over
+}
+
+TEST(MarkerMemoryBranchTest, EvidenceIsCappedSoALongHeldBranchStillTurnsWithinAFewFrames) {
+  MarkerMemoryConfig config = Weighing();
+  config.branch_evidence_cap = 20.0;
+  MarkerMemory memory(config, "no frames");
+  for (int frame = 0; frame < 300; ++frame) memory.Saw(Sighting(0.1, 0.5), 0.01 * frame);
+  // Now the mirror is the one that fits (the marker was turned over): ℓ ≈ −5.3 per frame.
+  int frames_to_turn = 0;
+  for (int frame = 300; frame < 320; ++frame) {
+    memory.Saw(Sighting(0.5, 0.1), 0.01 * frame);
+    ++frames_to_turn;
+    if (std::abs(TiltOf(memory.Output(0.01 * frame)) + kTilt) < 1e-12) break;
+  }
+  EXPECT_EQ(frames_to_turn, 4);  // 20 / 5.3 = 3.75
+}
+
+TEST(MarkerMemoryBranchTest, AForgottenTrackAndAnUnknownNoiseFallBackToTheLowerErrorSolution) {
+  MarkerMemory memory(Weighing(), "no frames");
+  memory.Saw(Sighting(0.1, 0.5), 0.0);
+  memory.Saw(Sighting(0.3, 0.25), 1.5);  // unseen for 1.5 s > forget_after_s: a new track
+  EXPECT_NEAR(TiltOf(memory.Output(1.5)), -kTilt, 1e-12);
+
+  MarkerMemory unweighed({.frame_timeout_s = 0.5, .forget_after_s = 1.0}, "no frames");
+  unweighed.Saw(Sighting(0.1, 0.5), 0.0);
+  unweighed.Saw(Sighting(0.3, 0.25), 0.1);  // σ unknown: no evidence, the lower error
+  EXPECT_NEAR(TiltOf(unweighed.Output(0.1)), -kTilt, 1e-12);
+  EXPECT_EQ(unweighed.mirror_reports(), 0u);
+}
+
+TEST(MarkerMemoryBranchTest, ASightingWithOneSolutionIsReportedAsItIs) {
+  MarkerMemory memory(Weighing(), "no frames");
+  memory.Saw(Sighting(0.1, 0.5), 0.0);
+  memory.Saw(MarkerSighting{5, {Tilted(-kTilt), 0.2}, std::nullopt}, 0.1);
+  EXPECT_NEAR(TiltOf(memory.Output(0.1)), -kTilt, 1e-12);
 }
 
 }  // namespace

@@ -191,6 +191,44 @@ TEST_F(ArucoTest, PoseErrorGrowsWithDistanceWithinTheStatedTolerances) {
   }
 }
 
+// The planar ambiguity on rendered frames: a 15 cm marker at 3 m (30 px wide), tilted 0.15 rad,
+// in 60 frames with fresh image noise. Each frame's lower-error pose is the mirror in a good
+// share of them (about 0.3 rad off); the tracker that weighs the two fits over frames
+// (corner_noise_px) reports the mirror in a few frames at most.
+TEST_F(ArucoTest, TheTrackerResolvesTheMirrorPoseOfAnAmbiguousViewOverFrames) {
+  const Eigen::Isometry3d truth = MarkerPose({0.1, 0.05, 3.0}, 0.15, 0.2);
+  ArucoTrackerConfig weighing;
+  weighing.corner_noise_px = 0.5;
+  ArucoTrackerConfig lower_error;
+  lower_error.corner_noise_px = 0.0;
+  ArucoTracker weighed(weighing, detector_);
+  ArucoTracker unweighed(lower_error, detector_);
+  int ambiguous = 0, weighed_wrong = 0, unweighed_wrong = 0;
+  for (int frame = 0; frame < 60; ++frame) {
+    RenderOptions options;
+    options.seed = 100 + static_cast<std::uint64_t>(frame);
+    const cv::Mat image = Render(detector_.dictionary(), 4, truth, TestCalibration(), options);
+    const std::vector<MarkerObservation> found = detector_.Detect(image);
+    ASSERT_EQ(found.size(), 1u);
+    if (found[0].mirror) ++ambiguous;
+    const double t = frame / 30.0;
+    weighed.ProcessFrame(image, t);
+    unweighed.ProcessFrame(image, t);
+    auto wrong = [&](const ArucoTracker& tracker) {
+      const TrackedMarker* seen = tracker.Output().Find(4);
+      return seen == nullptr || AngleBetween(seen->pose_in_camera, truth) > 0.2;
+    };
+    if (frame >= 5 && wrong(weighed)) ++weighed_wrong;
+    if (wrong(unweighed)) ++unweighed_wrong;
+  }
+  std::printf("ambiguous %d/60, lower-error wrong %d, weighed wrong %d (after frame 5)\n",
+              ambiguous, unweighed_wrong, weighed_wrong);
+  EXPECT_GE(ambiguous, 50);
+  // Measured: 26 of 60 against 2 of 55 (the fits differ little at 30 px, so the evidence is slow).
+  EXPECT_GE(unweighed_wrong, 15);
+  EXPECT_LE(weighed_wrong, unweighed_wrong / 5);
+}
+
 TEST_F(ArucoTest, AHalfOccludedMarkerIsNotDetected) {
   RenderOptions options;
   options.occlude_half = true;

@@ -18,15 +18,22 @@ Eigen::Isometry3d CameraLookingAlongX() {
   return camera;
 }
 
-// A marker at (distance, lateral, 0) facing the camera (its z along world -x).
+// A marker at (distance, lateral, 0) facing the camera (its z along world -x, y up).
 MarkerInWorld MarkerAt(double distance, double lateral = 0.0, int id = 7) {
   MarkerInWorld marker;
   marker.id = id;
-  marker.pose.linear().col(0) = Eigen::Vector3d::UnitY();
+  marker.pose.linear().col(0) = -Eigen::Vector3d::UnitY();
   marker.pose.linear().col(1) = Eigen::Vector3d::UnitZ();
   marker.pose.linear().col(2) = -Eigen::Vector3d::UnitX();
   marker.pose.translation() = Eigen::Vector3d(distance, lateral, 0.0);
   return marker;
+}
+
+// A detection of marker `id` at the identity pose.
+MarkerDetection Detected(int id) {
+  MarkerDetection detection;
+  detection.id = id;
+  return detection;
 }
 
 const LineOfSightFunction kClear = [](const Eigen::Vector3d&, const Eigen::Vector3d&) {
@@ -90,7 +97,7 @@ TEST(CameraModelTest, DetectedPoseIsInTheOpticalFrameWithNoiseGrowingWithDistanc
 TEST(ArMarkerTrackerTest, ReportsAgeAndForgetsMarkersNotSeen) {
   ArMarkerTracker tracker;
   EXPECT_FALSE(tracker.Output(0.0).healthy);
-  tracker.OnFrame(1.0, {MarkerDetection{4, Eigen::Isometry3d::Identity()}});
+  tracker.OnFrame(1.0, {Detected(4)});
   TrackerOutput output = tracker.Output(1.2);
   EXPECT_TRUE(output.healthy);
   ASSERT_NE(output.Find(4), nullptr);
@@ -103,10 +110,53 @@ TEST(ArMarkerTrackerTest, ReportsAgeAndForgetsMarkersNotSeen) {
 
 TEST(ArMarkerTrackerTest, NoFramesMakesTheOutputInvalid) {
   ArMarkerTracker tracker;
-  tracker.OnFrame(1.0, {MarkerDetection{4, Eigen::Isometry3d::Identity()}});
+  tracker.OnFrame(1.0, {Detected(4)});
   EXPECT_EQ(tracker.Status(1.4).health, DriverHealth::kOk);
   EXPECT_FALSE(tracker.Output(1.6).healthy);
   EXPECT_EQ(tracker.Status(1.6).health, DriverHealth::kNotResponding);
+}
+
+// A 5 cm marker 0.9 m ahead, tilted 0.3 rad off the line of sight (the pre-pick hover of
+// missions/pick_place.mission), seen by the plant's pinhole camera for 10 s: IPPE's two
+// candidates lie ~0.6 rad apart and, with 0.3 px of corner noise, the mirror fits better in a
+// share of frames. The tracker that weighs the evidence over frames reports the true branch in
+// every frame; the lower-error rule alone does not.
+TEST(ArMarkerTrackerTest, AnAmbiguousPinholeViewIsResolvedOverFramesToTheTrueOrientation) {
+  CameraConfig config;
+  config.pinhole.enabled = true;
+  config.pinhole.pixel_noise_px = 0.3;
+  MarkerInWorld marker = MarkerAt(0.9);
+  marker.size_m = 0.05;
+  marker.pose.linear() =  // tilted back about its horizontal axis, as a package's face is seen
+      marker.pose.linear() * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Isometry3d truth = CameraLookingAlongX().inverse() * marker.pose;
+
+  CameraModel camera(config, 11);
+  ArMarkerTracker weighing({.corner_noise_px = 0.3});
+  ArMarkerTracker lower_error({.corner_noise_px = 0.0});
+  int frames = 0, ambiguous = 0, weighed_wrong = 0, lower_error_wrong = 0;
+  auto wrong = [&](const ArMarkerTracker& tracker, double t) {
+    const TrackedMarker* seen = tracker.Output(t).Find(marker.id);
+    return seen == nullptr ||
+           Eigen::AngleAxisd(seen->pose_in_camera.linear().transpose() * truth.linear()).angle() >
+               0.25;
+  };
+  for (int i = 0; i < 300; ++i) {
+    const double t = i / 30.0;
+    const std::vector<MarkerDetection> detections =
+        camera.Observe(CameraLookingAlongX(), std::span(&marker, 1), kClear);
+    ASSERT_EQ(detections.size(), 1u);
+    ++frames;
+    if (detections[0].mirror) ++ambiguous;
+    weighing.OnFrame(t, detections);
+    lower_error.OnFrame(t, detections);
+    if (wrong(weighing, t)) ++weighed_wrong;
+    if (wrong(lower_error, t)) ++lower_error_wrong;
+  }
+  EXPECT_EQ(ambiguous, frames);      // both candidates fit within 3 σ in every frame
+  EXPECT_GE(lower_error_wrong, 10);  // the mirror wins frames by noise
+  EXPECT_EQ(weighed_wrong, 0);
+  RecordProperty("lower_error_wrong_frames", lower_error_wrong);
 }
 
 }  // namespace

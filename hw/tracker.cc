@@ -17,7 +17,7 @@ double RotationBetween(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 }  // namespace
 
 void MarkerMemory::Saw(int id, const Eigen::Isometry3d& pose_in_camera, double time_s) {
-  last_seen_[id] = Seen{pose_in_camera, time_s, config_.branch_evidence_cap};
+  last_seen_[id] = Seen{pose_in_camera, time_s, config_.branch_evidence_cap, pose_in_camera};
 }
 
 void MarkerMemory::Saw(const MarkerSighting& sighting, double time_s) {
@@ -34,26 +34,38 @@ void MarkerMemory::Saw(const MarkerSighting& sighting, double time_s) {
   const MarkerPoseSolution& best = sighting.best;
   const MarkerPoseSolution& mirror = *sighting.mirror;
   const auto track = last_seen_.find(sighting.id);
-  const bool tracked =
-      track != last_seen_.end() && time_s - track->second.time_s <= config_.forget_after_s;
-  const MarkerPoseSolution* branch = &best;
-  const MarkerPoseSolution* other = &mirror;
-  double evidence = 0.0;
-  if (tracked) {
-    const Eigen::Isometry3d& last = track->second.pose_in_camera;
-    if (RotationBetween(mirror.pose_in_camera, last) < RotationBetween(best.pose_in_camera, last)) {
-      std::swap(branch, other);
-    }
-    evidence = track->second.evidence;
+  if (track == last_seen_.end() || time_s - track->second.time_s > config_.forget_after_s) {
+    // A new track: this frame's evidence alone, which favours the lower-error solution.
+    last_seen_[sighting.id] =
+        Seen{best.pose_in_camera, time_s,
+             std::min(log_likelihood_ratio(best, mirror), config_.branch_evidence_cap),
+             best.pose_in_camera};
+    return;
   }
-  evidence =
-      std::min(evidence + log_likelihood_ratio(*branch, *other), config_.branch_evidence_cap);
+  Seen& seen = track->second;
+  const double to_best = RotationBetween(best.pose_in_camera, seen.branch);
+  const double to_mirror = RotationBetween(mirror.pose_in_camera, seen.branch);
+  const MarkerPoseSolution* branch = to_mirror < to_best ? &mirror : &best;
+  const MarkerPoseSolution* other = branch == &best ? &mirror : &best;
+  seen.time_s = time_s;
+  if (!(std::min(to_best, to_mirror) < kClearAssociation * std::max(to_best, to_mirror))) {
+    // Neither solution is clearly the branch's (they coincide, or the branch lies between them):
+    // the frame says nothing about which branch is true. The nearer is reported; the branch and
+    // its evidence stay.
+    seen.pose_in_camera = branch->pose_in_camera;
+    if (branch != &best) ++mirror_reports_;
+    return;
+  }
+  double evidence =
+      std::min(seen.evidence + log_likelihood_ratio(*branch, *other), config_.branch_evidence_cap);
   if (evidence < 0.0) {
     std::swap(branch, other);
     evidence = -evidence;
   }
   if (branch != &best) ++mirror_reports_;
-  last_seen_[sighting.id] = Seen{branch->pose_in_camera, time_s, evidence};
+  seen.pose_in_camera = branch->pose_in_camera;
+  seen.branch = branch->pose_in_camera;
+  seen.evidence = evidence;
 }
 
 TrackerOutput MarkerMemory::Output(double now_s) const {

@@ -91,17 +91,23 @@ struct MarkerMemoryConfig {
 // ages. Times are seconds on the caller's clock.
 //
 // An ambiguous sighting (MarkerSighting::mirror) is resolved over frames, not by one frame's
-// lower error. A marker seen within forget_after_s is a track with a branch: of the sighting's
-// two solutions, the one whose orientation is nearer the track's last is its branch (the camera
-// turns little in a frame; the two solutions lie 2× the marker's tilt off the viewing ray
+// lower error. A marker seen within forget_after_s is a track with a branch: of a sighting's two
+// solutions, the one whose orientation is nearer the branch's last is the branch's (the camera
+// turns little in a frame; the two solutions lie about 2× the marker's tilt off the viewing ray
 // apart). With Gaussian corner noise of σ = corner_noise_px the log-likelihood ratio of the two
-// solutions is ℓ = (SSE_other − SSE_branch) / (2σ²) = 2 (rms_other² − rms_branch²) / σ² (SSE
-// the sum of the four corners' squared residuals, 4 rms²). The track sums ℓ over its frames
-// (its evidence, at most branch_evidence_cap); when the sum falls below zero the other branch is
-// the likelier and the track changes to it (its evidence then −sum). A new track, or a sighting
-// with one plausible solution, starts from the frame's own evidence. The reported pose is the
-// branch's solution of the latest frame; ambiguous sightings resolved to the other branch than
-// the lower-error one are counted (mirror_reports()).
+// is ℓ = (SSE_other − SSE_branch) / (2σ²) = 2 (rms_other² − rms_branch²) / σ² (SSE the sum of
+// the four corners' squared residuals, 4 rms²). The track sums ℓ over its frames (its evidence,
+// at most branch_evidence_cap); when the sum falls below zero the other branch is the likelier
+// and the track changes to it (its evidence then −sum).
+//  - A new track starts from its first frame's evidence, so from the lower-error solution.
+//  - A sighting with one plausible solution is reported as it is and sets the branch, with the
+//    evidence at the cap.
+//  - A frame whose two solutions are about equally near the branch (the solver's two starts fell
+//    into one minimum, or the branch lies between them: the nearer is not within
+//    kClearAssociation of the farther's distance) tells nothing: its nearer solution is
+//    reported, and the branch and its evidence are kept.
+// The reported pose is the branch's solution of the latest frame; sightings reported by their
+// higher-error solution are counted (mirror_reports()).
 class MarkerMemory {
  public:
   MarkerMemory(MarkerMemoryConfig config, std::string_view no_frames_reason);
@@ -120,10 +126,15 @@ class MarkerMemory {
   std::uint64_t mirror_reports() const { return mirror_reports_; }
 
  private:
+  // A solution belongs to a track's branch when it is nearer the branch's last orientation than
+  // this fraction of the other solution's distance.
+  static constexpr double kClearAssociation = 0.5;
+
   struct Seen {
-    Eigen::Isometry3d pose_in_camera;
+    Eigen::Isometry3d pose_in_camera;  // reported
     double time_s;
-    double evidence = 0.0;  // nats for the branch of pose_in_camera
+    double evidence;           // nats for the track's branch
+    Eigen::Isometry3d branch;  // the branch's solution in the last frame that told it apart
   };
   MarkerMemoryConfig config_;
   std::string_view no_frames_reason_;

@@ -161,6 +161,19 @@ TEST(MarkerMemoryBranchTest, AForgottenTrackAndAnUnknownNoiseFallBackToTheLowerE
   EXPECT_EQ(unweighed.mirror_reports(), 0u);
 }
 
+// The solver's two starts can descend into one minimum, between the branches (seen in
+// ServoingBehaviours.YawOfVisualServoToMarkerTurnsTheFlownHeading: both 0.24 rad off). Such a
+// frame must not hand the branch to whichever solution lies nearer the merged pose next.
+TEST(MarkerMemoryBranchTest, AFrameWhoseSolutionsCoincideNeitherMovesTheBranchNorItsEvidence) {
+  MarkerMemory memory(Weighing(), "no frames");
+  for (int frame = 0; frame < 10; ++frame) memory.Saw(Sighting(0.1, 0.5), 0.03 * frame);
+  const MarkerPoseSolution merged{Tilted(-0.05), 0.3};  // nearer the mirror than the truth
+  memory.Saw(MarkerSighting{5, merged, merged}, 0.30);
+  EXPECT_NEAR(TiltOf(memory.Output(0.30)), -0.05, 1e-12);  // the one pose there is
+  memory.Saw(Sighting(0.2, 0.3), 0.33);
+  EXPECT_NEAR(TiltOf(memory.Output(0.33)), kTilt, 1e-12);  // the branch is still the truth
+}
+
 TEST(MarkerMemoryBranchTest, ASightingWithOneSolutionIsReportedAsItIs) {
   MarkerMemory memory(Weighing(), "no frames");
   memory.Saw(Sighting(0.1, 0.5), 0.0);

@@ -1,9 +1,11 @@
 // The physics settings' accuracy test (issue 22). The reference trial is the shipped pick_place
 // mission on the shipped warehouse world with its realistic plant, seed 1, no faults: take-off,
 // transit to the table, marker search and the approach to the first package, until the first
-// grasp (24.7 s). It is flown with the default SimulationConfig (1 ms step, 20 solver
-// iterations) and with a converged solver (40 iterations), and the two are compared within the
-// tolerances stated here and in docs/performance.md, at every mission tick (50 Hz):
+// grasp (17.3 s; 24.7 s before the trackers resolved the camera's mirror poses over frames,
+// hw/tracker.h: the servo's goal no longer jumps, and the first poke lands sooner). It is flown
+// with the default SimulationConfig (1 ms step, 20 solver iterations) and with a converged solver
+// (40 iterations), and the two are compared within the tolerances stated here and in
+// docs/performance.md, at every mission tick (50 Hz):
 //   vehicle position (truth): kPositionTolerance;   arm joint angles (truth): kJointTolerance;
 //   the gripper tip from the joints (ArmForwardKinematics): kEffectorTolerance.
 // Why only until the first grasp: the closed loop with sensor noise makes threshold decisions
@@ -41,7 +43,8 @@ constexpr double kPositionTolerance = 1e-3;  // m, vehicle (measured: 0.17 mm)
 // bound.
 constexpr double kJointTolerance = 20e-3;    // rad, each joint (measured: 11.2 mrad)
 constexpr double kEffectorTolerance = 5e-3;  // m, gripper tip in the body frame (measured: 2.7 mm)
-constexpr double kFlightLimit = 30.0;        // s of simulated time flown (the grasp is at 24.7 s)
+constexpr double kFlightLimit = 30.0;        // s of simulated time flown (the grasp is at 17.3 s)
+constexpr double kApproachAtLeast = 15.0;    // s: the compared segment reaches the grasp
 
 // What one trial did until kFlightLimit, as compared here.
 struct Flown {
@@ -151,7 +154,7 @@ TEST(PhysicsAccuracy, DefaultSolverIterationsFlyTheReferenceApproachAsAConverged
   ASSERT_FALSE(flown.tick_time.empty());
   // Take-off, transit to the table, the marker search and the approach to the first package.
   const double until = std::min(SegmentEnd(reference), SegmentEnd(flown));
-  EXPECT_GE(until, 24.0);
+  EXPECT_GE(until, kApproachAtLeast);
 
   const Deviation deviation = Compare(reference, flown, until);
   RecordProperty("compared_until_s", std::to_string(until));
@@ -181,7 +184,7 @@ TEST(PhysicsAccuracy, FreeFlightFliesTheReferenceApproachAsAConvergedSolverDoes)
   ASSERT_FALSE(flown.tick_time.empty());
   ASSERT_FALSE(default_bullet.tick_time.empty());
   const double until = std::min(SegmentEnd(reference), SegmentEnd(flown));
-  EXPECT_GE(until, 24.0);
+  EXPECT_GE(until, kApproachAtLeast);
   const Deviation deviation = Compare(reference, flown, until);
   const Deviation from_default =
       Compare(default_bullet, flown, std::min(until, SegmentEnd(default_bullet)));
@@ -199,8 +202,10 @@ TEST(PhysicsAccuracy, FreeFlightFliesTheReferenceApproachAsAConvergedSolverDoes)
   EXPECT_LE(deviation.position, kPositionTolerance);
   EXPECT_LE(deviation.joint, kJointTolerance);
   EXPECT_LE(deviation.effector, kEffectorTolerance);
-  // The approach is mostly in the open: most of its steps are flown analytically.
-  EXPECT_GT(fraction, 0.5);
+  // Take-off and transit are in the open and flown analytically; the last metres to the package,
+  // within the margin of the table, by Bullet. Measured 0.44 of the steps until the grasp at
+  // 17.3 s (0.5-0.6 when the grasp came at 24.7 s, after a longer hover in the open).
+  EXPECT_GT(fraction, 0.35);
 }
 
 TEST(PhysicsAccuracy, FreeFlightTwiceFliesTheSameTrialBitForBit) {

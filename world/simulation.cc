@@ -398,6 +398,10 @@ struct Simulation::Impl {
   // Whether this step may be flown analytically (SimulationConfig::free_flight).
   bool FreeFlightAllowed() const {
     if (!config.free_flight) return false;
+    // A carry under a magnet stays on Bullet: its pull-off reads the grip constraint's share of
+    // the package's load, which the analytic step (the whole wrench) does not reproduce; flown
+    // analytically, the default campaign's pull-offs rose from 3 to 19 in 101 trials.
+    if (attached && HoldingForce()) return false;
     for (std::size_t i = 0; i < packages.size(); ++i) {
       if (attached && *attached == static_cast<int>(i)) continue;
       if (packages[i]->isActive()) return false;

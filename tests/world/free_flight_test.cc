@@ -385,15 +385,14 @@ TEST(FreeFlightTest, BetweenOctomapCellsTheRobotFliesAnalyticallyAndBesideThemBu
   EXPECT_EQ(sim.free_flight_steps(), before);
 }
 
-// A carried package: the magnet snaps its plate flush against the gripper face, so Bullet keeps a
-// contact between the two besides the fixed constraint, and the magnet's load (world/plant.h)
-// is the constraint's share of the package's wrench: the face contact carries the rest, a split
-// of a statically indeterminate support that the iterative solver's iterations decide. Free
-// flight, with the package rigid on the forearm, has only the whole wrench (measured with this
-// carry, a step where both fly it: steady hover 6.2 N from free flight against 3.4 N from
-// Bullet's constraint, a sideways start 15 N against 57 N). So the contact keeps a carry on
-// Bullet: free flight never flies a package pressed against the gripper, and the magnet's
-// pull-offs stay the plant model's (docs/performance.md).
+// A carried package under a magnet: Bullet keeps a contact between the plate and the gripper
+// face beside the fixed constraint, so the magnet's load (world/plant.h) is the constraint's share
+// of the package's wrench, the face contact carrying the rest (a statically indeterminate split
+// the solver's iterations decide). The analytic step has only the whole wrench (measured with this
+// carry when both flew it: steady hover 6.2 N from free flight against 3.4 N from Bullet's
+// constraint, a sideways start 15 N against 57 N; flown analytically, the default campaign's
+// pull-offs rose from 3 to 19 of 101 trials). So a carry with a holding force stays on Bullet and
+// the pull-offs stay the plant model's (docs/performance.md).
 TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
   const WorldDescription world = IdealWarehouse();
   Simulation sim(world, FreeFlight(), 0.0, 0.0);

@@ -215,7 +215,8 @@ TEST_F(ArucoTest, TheTrackerResolvesTheMirrorPoseOfAnAmbiguousViewOverFrames) {
     weighed.ProcessFrame(image, t);
     unweighed.ProcessFrame(image, t);
     auto wrong = [&](const ArucoTracker& tracker) {
-      const TrackedMarker* seen = tracker.Output().Find(4);
+      const TrackerOutput output = tracker.Output();  // Find points into it
+      const TrackedMarker* seen = output.Find(4);
       return seen == nullptr || AngleBetween(seen->pose_in_camera, truth) > 0.2;
     };
     if (frame >= 5 && wrong(weighed)) ++weighed_wrong;

@@ -136,7 +136,8 @@ TEST(ArMarkerTrackerTest, AnAmbiguousPinholeViewIsResolvedOverFramesToTheTrueOri
   ArMarkerTracker lower_error({.corner_noise_px = 0.0});
   int frames = 0, ambiguous = 0, weighed_wrong = 0, lower_error_wrong = 0;
   auto wrong = [&](const ArMarkerTracker& tracker, double t) {
-    const TrackedMarker* seen = tracker.Output(t).Find(marker.id);
+    const TrackerOutput output = tracker.Output(t);  // Find points into it
+    const TrackedMarker* seen = output.Find(marker.id);
     return seen == nullptr ||
            Eigen::AngleAxisd(seen->pose_in_camera.linear().transpose() * truth.linear()).angle() >
                0.25;

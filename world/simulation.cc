@@ -15,6 +15,7 @@
 #include "base/check.h"
 #include "world/aerodynamics.h"
 #include "world/free_flight.h"
+#include "world/ray_cast.h"
 #include "world/surface_height.h"
 
 namespace sortie::world {
@@ -156,6 +157,9 @@ struct Simulation::Impl {
 
   // The static world's solids for the analytic ground-effect height (world/surface_height.h).
   std::unique_ptr<StaticSurfaces> static_surfaces;
+  // The same solids for the analytic line of sight (world/ray_cast.h), and its counts.
+  std::unique_ptr<StaticSight> static_sight;
+  mutable LineOfSightCounts sight_counts;
   mutable std::optional<ArmState> joints_cache;  // Joints() of the bodies' current state
 
   // Body poses relative to the quadrotor body for a given arm configuration.
@@ -360,7 +364,62 @@ struct Simulation::Impl {
       std::vector<StaticSurfaces::Solid> cells = StaticSurfaces::OctomapSolids(*octree);
       solids.insert(solids.end(), cells.begin(), cells.end());
     }
+    static_sight = std::make_unique<StaticSight>(solids);
     static_surfaces = std::make_unique<StaticSurfaces>(std::move(solids));
+  }
+
+  // Folds a dynamic body's Bullet shape at its world transform into a line-of-sight test: the
+  // shapes world/simulation.cc builds (boxes, Z cylinders and capsules, spheres, compounds).
+  static void FoldShape(const btCollisionShape& shape, const btTransform& transform,
+                        SightTest& test) {
+    switch (shape.getShapeType()) {
+      case BOX_SHAPE_PROXYTYPE:
+        test.Box(FromBullet(transform),
+                 FromBullet(static_cast<const btBoxShape&>(shape).getHalfExtentsWithMargin()));
+        return;
+      case CYLINDER_SHAPE_PROXYTYPE: {
+        const auto& cylinder = static_cast<const btCylinderShape&>(shape);
+        if (cylinder.getUpAxis() != 2) break;
+        test.Cylinder(FromBullet(transform), cylinder.getRadius(),
+                      cylinder.getHalfExtentsWithMargin().z(), cylinder.getMargin());
+        return;
+      }
+      case CAPSULE_SHAPE_PROXYTYPE: {
+        const auto& capsule = static_cast<const btCapsuleShape&>(shape);
+        if (capsule.getUpAxis() != 2) break;
+        test.Capsule(FromBullet(transform), capsule.getRadius(), capsule.getHalfHeight());
+        return;
+      }
+      case SPHERE_SHAPE_PROXYTYPE:
+        test.Capsule(FromBullet(transform), static_cast<const btSphereShape&>(shape).getRadius(),
+                     0.0);
+        return;
+      case COMPOUND_SHAPE_PROXYTYPE: {
+        const auto& compound = static_cast<const btCompoundShape&>(shape);
+        for (int k = 0; k < compound.getNumChildShapes() && !test.blocked(); ++k) {
+          FoldShape(*compound.getChildShape(k), transform * compound.getChildTransform(k), test);
+        }
+        return;
+      }
+      default:
+        break;
+    }
+    test.Unsure();
+  }
+
+  // The line of sight analytically (world/ray_cast.h): the static solids, the packages (the
+  // carried one too) and the arm; the quadrotor body is ignored, as by RayCast.
+  Sight LineOfSightAnalytic(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
+                            double tolerance) const {
+    SightTest test(from, target, tolerance);
+    static_sight->Fold(test);
+    for (std::size_t i = 0; i < packages.size() && !test.blocked(); ++i) {
+      FoldShape(*packages[i]->getCollisionShape(), packages[i]->getWorldTransform(), test);
+    }
+    for (const btRigidBody* part : {upper_arm.get(), forearm.get()}) {
+      if (!test.blocked()) FoldShape(*part->getCollisionShape(), part->getWorldTransform(), test);
+    }
+    return test.result();
   }
 
   static FreeFlightLink LinkOf(const btRigidBody& rigid, const Eigen::Isometry3d& frame_at_zero,
@@ -1127,6 +1186,21 @@ RayHit Simulation::RayCast(const Eigen::Vector3d& from, const Eigen::Vector3d& t
 
 bool Simulation::LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
                              double tolerance) const {
+  const double length = (target - from).norm();
+  if (length <= tolerance) return true;
+  const Sight sight = impl_->LineOfSightAnalytic(from, target, tolerance);
+  if (sight != Sight::kUnsure) {
+    ++impl_->sight_counts.analytic;
+    return sight == Sight::kClear;
+  }
+  ++impl_->sight_counts.by_ray;
+  return LineOfSightByRay(from, target, tolerance);
+}
+
+LineOfSightCounts Simulation::line_of_sight_counts() const { return impl_->sight_counts; }
+
+bool Simulation::LineOfSightByRay(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
+                                  double tolerance) const {
   const double length = (target - from).norm();
   if (length <= tolerance) return true;
   const RayHit hit = RayCast(from, target);

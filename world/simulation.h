@@ -105,6 +105,11 @@ struct RayHit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
 };
 
+// LineOfSight's decisions since construction: analytic, or by Bullet's ray (unsure analytically).
+struct LineOfSightCounts {
+  std::int64_t analytic = 0, by_ray = 0;
+};
+
 // The height of a point over the first surface below it (the ground effect's height).
 struct SurfaceHeight {
   double height = 0.0;  // m; +inf when no surface is within the range
@@ -200,12 +205,23 @@ class Simulation {
   // The slot whose footprint the package's centre lies over, resting within 5 cm of its surface.
   std::optional<int> PackageSlot(int index) const;
 
-  // Ray casts (camera visibility): first body hit between from and to.
+  // Ray casts: the first body hit between from and to, ignoring the quadrotor body (the camera
+  // and the autopilot's range sensor sit inside its box). Bullet's ray test: its fraction feeds
+  // the autopilot's landing descent, and Bullet's convex cast is not exact to the bit (a box face
+  // within 6.5e-7 m), so an analytic fraction would move trials (docs/performance.md).
   RayHit RayCast(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
   // True when nothing blocks the segment from -> target, except a hit within `tolerance` of the
-  // target itself (the marker lies on its package's surface).
+  // target itself (the marker lies on its package's surface): !hit || |point - target| <= tol
+  // for RayCast's first hit. Decided analytically (world/ray_cast.h: the static solids, the
+  // OctoMap's cells, the packages, the arm) where it is certain, else by RayCast; the outcome is
+  // RayCast's (LineOfSightTest.*, tests/world/line_of_sight_test.cc).
   bool LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
                    double tolerance = 0.01) const;
+  // The same by Bullet's ray test alone (the reference the analytic decision is tested against).
+  bool LineOfSightByRay(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
+                        double tolerance = 0.01) const;
+  // How many LineOfSight calls were decided analytically and how many cast the ray.
+  LineOfSightCounts line_of_sight_counts() const;
 
   // From `from` (world) straight down to the first surface within `range` m that is not the
   // robot or the package it carries: the ground effect's height (world/plant.h), every step.

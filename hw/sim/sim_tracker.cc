@@ -54,16 +54,11 @@ std::vector<MarkerInWorld> SimTracker::MarkersInWorld() const {
 }
 
 bool SimTracker::LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
-  // The camera sits inside the quadrotor's collision box: step past hits on the robot's own body.
-  Eigen::Vector3d start = from;
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    const world::RayHit hit = simulation_.RayCast(start, to);
-    if (!hit.hit) return true;
-    if ((hit.point - to).norm() <= 0.01) return true;  // the marker's own surface
-    if (hit.kind != world::BodyKind::kQuadrotor) return false;
-    start = hit.point + (to - from).normalized() * 1e-3;
-  }
-  return false;
+  // The camera sits inside the quadrotor's collision box, which the ray ignores; a hit within
+  // 1 cm of the marker is the marker's own surface. (This was a loop stepping past hits on the
+  // body, dead since RayCast ignores the body: the outcome is the same, now decided analytically
+  // where certain, world/ray_cast.h.)
+  return simulation_.LineOfSight(from, to, 0.01);
 }
 
 void SimTracker::AfterStep() {

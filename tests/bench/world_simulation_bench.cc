@@ -140,6 +140,74 @@ void BM_HeightOverSurface(benchmark::State& state) {
 }
 BENCHMARK(BM_HeightOverSurface)->ArgName("by_ray")->Arg(0)->Arg(1);
 
+// The camera's line of sight (issue 22), per segment: camera -> marker segments from 256 seeded
+// flight positions (yaw and height varied) to every marker of the world, decided analytically
+// (world/ray_cast.h, by_ray 0) or by Bullet's ray test (by_ray 1); world 0 the warehouse, 1 the
+// cluttered world with its OctoMap. The counters are the share of blocked segments and of the
+// analytic decisions that fell back to the ray.
+void BM_LineOfSight(benchmark::State& state) {
+  const bool by_ray = state.range(0) != 0;
+  const WorldDescription world = LoadWorldFile(
+      std::filesystem::path(SORTIE_SOURCE_DIR) /
+      (state.range(1) == 0 ? "missions/worlds/warehouse.toml" : "missions/worlds/cluttered.toml"));
+  Simulation sim(world);
+  std::uint64_t seed = 22;
+  const auto unit = [&seed] {  // a fixed LCG: the same segments every run
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  std::vector<Eigen::Vector3d> markers;
+  for (const Package& package : world.packages) {
+    markers.push_back(sim.MarkerPose(package.marker_id)->translation());
+  }
+  for (const Slot& slot : world.slots) {
+    if (slot.marker) markers.push_back(slot.marker->pose.translation());
+  }
+  for (const Marker& marker : world.markers) markers.push_back(marker.pose.translation());
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> segments;
+  for (int i = 0; i < 256; ++i) {
+    const Eigen::Vector3d camera(-2.4 + 3.8 * unit(), -2.4 + 4.8 * unit(), 0.5 + 1.7 * unit());
+    for (const Eigen::Vector3d& marker : markers) segments.emplace_back(camera, marker);
+  }
+  std::size_t i = 0;
+  std::int64_t blocked = 0;
+  for (auto _ : state) {
+    const auto& [from, to] = segments[i++ % segments.size()];
+    const bool clear = by_ray ? sim.LineOfSightByRay(from, to) : sim.LineOfSight(from, to);
+    blocked += clear ? 0 : 1;
+    benchmark::DoNotOptimize(clear);
+  }
+  const LineOfSightCounts counts = sim.line_of_sight_counts();
+  state.counters["blocked"] = static_cast<double>(blocked) / static_cast<double>(i);
+  if (!by_ray) {
+    state.counters["fell_back"] =
+        static_cast<double>(counts.by_ray) / static_cast<double>(counts.analytic + counts.by_ray);
+  }
+}
+BENCHMARK(BM_LineOfSight)->ArgNames({"by_ray", "world"})->ArgsProduct({{0, 1}, {0, 1}});
+
+// The autopilot's landing ray (hw/sim/sim_autopilot.cc): Bullet's RayCast 3 m straight down from
+// 1024 seeded positions over the warehouse, per ray.
+void BM_LandingRay(benchmark::State& state) {
+  const WorldDescription world = Warehouse();
+  const Simulation sim(world);
+  std::uint64_t seed = 22;
+  const auto unit = [&seed] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 1024; ++i) {
+    points.emplace_back(-2.8 + 5.6 * unit(), -2.8 + 5.6 * unit(), 0.2 + 1.8 * unit());
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d& point = points[i++ % points.size()];
+    benchmark::DoNotOptimize(sim.RayCast(point, point - Eigen::Vector3d(0.0, 0.0, 3.0)));
+  }
+}
+BENCHMARK(BM_LandingRay);
+
 void BM_WarehouseStepNoSleeping(benchmark::State& state) {
   WorldDescription world = Warehouse();
   world.start_pose = MakePose({-1.0, 0.0, 1.2});

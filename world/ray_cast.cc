@@ -104,26 +104,18 @@ SightTest::SightTest(const Eigen::Vector3d& from, const Eigen::Vector3d& target,
   direction_ = length > 0.0 ? Eigen::Vector3d(segment / length) : Eigen::Vector3d::UnitX();
   limit_ = length - tolerance;
   reach_ = limit_ + kSightBand;
+  for (int i = 0; i < 3; ++i) {
+    parallel_[i] = std::abs(direction_(i)) < 1e-12;
+    inverse_(i) = parallel_[i] ? 0.0 : 1.0 / direction_(i);
+  }
 }
 
-void SightTest::Fold(const std::optional<LineSpan>& grown, const std::optional<LineSpan>& shrunk_a,
-                     const std::optional<LineSpan>& shrunk_b) {
-  if (blocked_) return;
+bool SightTest::Near(const std::optional<LineSpan>& grown) const {
   // Beside it, behind the start, or entered only beyond the limit: it cannot block.
-  if (!grown || grown->exit < 0.0 || grown->enter > reach_) return;
-  // Starting inside or on it: Bullet's convex cast skips a shape it starts in.
-  if (grown->enter <= 0.0) {
-    unsure_ = true;
-    return;
-  }
-  for (const std::optional<LineSpan>* shrunk : {&shrunk_a, &shrunk_b}) {
-    if (*shrunk && (*shrunk)->enter < limit_ - kSightBand) {
-      blocked_ = true;
-      return;
-    }
-  }
-  unsure_ = true;  // a graze, or entered within the band of the limit
+  return grown && grown->exit >= 0.0 && grown->enter <= reach_;
 }
+
+namespace {
 
 bool AxisAligned(const Eigen::Matrix3d& rotation) {
   // A signed permutation: every column has one entry of magnitude 1 (within rounding).
@@ -133,29 +125,98 @@ bool AxisAligned(const Eigen::Matrix3d& rotation) {
   return true;
 }
 
-void SightTest::Rough(const std::optional<LineSpan>& grown) {
-  if (blocked_) return;
-  if (!grown || grown->exit < 0.0 || grown->enter > reach_) return;
-  unsure_ = true;
-}
+}  // namespace
 
 void SightTest::Box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) {
-  if (!AxisAligned(pose.linear())) {
-    Rough(BoxLineSpan(pose, half + Eigen::Vector3d::Constant(kRoughBand), from_, direction_));
+  if (blocked_) return;
+  if (pose.linear().isIdentity(0.0)) {
+    AlignedBox(pose.translation(), half);
     return;
   }
-  const Eigen::Vector3d band = Eigen::Vector3d::Constant(kSightBand);
-  Fold(BoxLineSpan(pose, half + band, from_, direction_),
-       BoxLineSpan(pose, half - band, from_, direction_), std::nullopt);
+  const bool aligned = AxisAligned(pose.linear());
+  const double band = aligned ? kSightBand : kRoughBand;
+  const std::optional<LineSpan> grown =
+      BoxLineSpan(pose, half + Eigen::Vector3d::Constant(band), from_, direction_);
+  if (!Near(grown)) return;
+  // Tilted, or starting inside or on it (Bullet's convex cast skips a shape it starts in).
+  if (!aligned || grown->enter <= 0.0) {
+    unsure_ = true;
+    return;
+  }
+  const std::optional<LineSpan> shrunk =
+      BoxLineSpan(pose, half - Eigen::Vector3d::Constant(kSightBand), from_, direction_);
+  if (shrunk && shrunk->enter < limit_ - kSightBand) {
+    blocked_ = true;
+  } else {
+    unsure_ = true;  // a graze, or entered within the band of the limit
+  }
+}
+
+void SightTest::AlignedBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
+  if (blocked_) return;
+  // The slab method in the world frame, grown by the band, then shrunk by it.
+  const Eigen::Vector3d p = from_ - centre;
+  double enter = -kInfinity, exit = kInfinity;
+  for (int i = 0; i < 3; ++i) {
+    const double h = half(i) + kSightBand;
+    if (parallel_[i]) {
+      if (std::abs(p(i)) > h) return;
+      continue;
+    }
+    double s0 = (-h - p(i)) * inverse_(i);
+    double s1 = (h - p(i)) * inverse_(i);
+    if (s0 > s1) std::swap(s0, s1);
+    enter = std::max(enter, s0);
+    exit = std::min(exit, s1);
+    if (enter > exit) return;
+  }
+  if (exit < 0.0 || enter > reach_) return;
+  if (enter <= 0.0) {
+    unsure_ = true;  // starting inside or on it
+    return;
+  }
+  enter = -kInfinity;
+  exit = kInfinity;
+  for (int i = 0; i < 3; ++i) {
+    const double h = half(i) - kSightBand;
+    if (h <= 0.0) {
+      unsure_ = true;
+      return;
+    }
+    if (parallel_[i]) {
+      if (std::abs(p(i)) > h) {
+        unsure_ = true;
+        return;
+      }
+      continue;
+    }
+    double s0 = (-h - p(i)) * inverse_(i);
+    double s1 = (h - p(i)) * inverse_(i);
+    if (s0 > s1) std::swap(s0, s1);
+    enter = std::max(enter, s0);
+    exit = std::min(exit, s1);
+  }
+  if (enter <= exit && enter < limit_ - kSightBand) {
+    blocked_ = true;
+  } else {
+    unsure_ = true;  // a graze, or entered within the band of the limit
+  }
 }
 
 void SightTest::Cylinder(const Eigen::Isometry3d& pose, double radius, double half_length,
                          double /*margin*/) {
-  Rough(CylinderLineSpan(pose, radius + kCurvedBand, half_length + kCurvedBand, from_, direction_));
+  if (blocked_) return;
+  if (Near(CylinderLineSpan(pose, radius + kCurvedBand, half_length + kCurvedBand, from_,
+                            direction_))) {
+    unsure_ = true;
+  }
 }
 
 void SightTest::Capsule(const Eigen::Isometry3d& pose, double radius, double half_length) {
-  Rough(CapsuleLineSpan(pose, radius + kCurvedBand, half_length, from_, direction_));
+  if (blocked_) return;
+  if (Near(CapsuleLineSpan(pose, radius + kCurvedBand, half_length, from_, direction_))) {
+    unsure_ = true;
+  }
 }
 
 void SightTest::Solid(const Shape& shape, const Eigen::Isometry3d& pose, double margin) {
@@ -181,40 +242,62 @@ StaticSight::StaticSight(std::vector<StaticSurfaces::Solid> solids, double cell)
   if (solids_.empty()) return;
   Eigen::Vector3d all_low = Eigen::Vector3d::Constant(kInfinity);
   Eigen::Vector3d all_high = -all_low;
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> bounds;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bounds;
   bounds.reserve(solids_.size());
   for (const StaticSurfaces::Solid& solid : solids_) {
     const Eigen::Vector3d half = solid.pose.linear().cwiseAbs() * solid.shape.LocalHalfExtents();
     const Eigen::Vector3d low = solid.pose.translation() - half;
     const Eigen::Vector3d high = solid.pose.translation() + half;
-    bounds.emplace_back(low.head<2>() - Eigen::Vector2d::Constant(kRegistrationPad),
-                        high.head<2>() + Eigen::Vector2d::Constant(kRegistrationPad));
+    bounds.emplace_back(low - Eigen::Vector3d::Constant(kRegistrationPad),
+                        high + Eigen::Vector3d::Constant(kRegistrationPad));
     all_low = all_low.cwiseMin(low);
     all_high = all_high.cwiseMax(high);
   }
-  origin_ = all_low.head<2>();
-  const Eigen::Vector2d extent = (all_high - all_low).head<2>();
-  while (std::ceil(extent.x() / cell_ + 1e-9) * std::ceil(extent.y() / cell_ + 1e-9) >
+  aligned_.reserve(solids_.size());
+  for (const StaticSurfaces::Solid& solid : solids_) {
+    aligned_.push_back(solid.shape.kind == ShapeKind::kBox && solid.pose.linear().isIdentity(0.0));
+  }
+  origin_ = all_low;
+  const Eigen::Vector3d extent = all_high - all_low;
+  const auto cells_along = [&](double length) {
+    return std::max(1, static_cast<int>(std::ceil(length / cell_ + 1e-9)));
+  };
+  while (static_cast<double>(cells_along(extent.x())) * cells_along(extent.y()) *
+             cells_along(extent.z()) >
          static_cast<double>(kMaxCells)) {
     cell_ *= 2.0;
   }
-  columns_ = std::max(1, static_cast<int>(std::ceil(extent.x() / cell_ + 1e-9)));
-  rows_ = std::max(1, static_cast<int>(std::ceil(extent.y() / cell_ + 1e-9)));
-  const auto cells_of = [&](const Eigen::Vector2d& low, const Eigen::Vector2d& high, int& c0,
-                            int& c1, int& r0, int& r1) {
-    c0 = std::clamp(static_cast<int>(std::floor((low.x() - origin_.x()) / cell_)), 0, columns_ - 1);
-    c1 =
-        std::clamp(static_cast<int>(std::floor((high.x() - origin_.x()) / cell_)), 0, columns_ - 1);
-    r0 = std::clamp(static_cast<int>(std::floor((low.y() - origin_.y()) / cell_)), 0, rows_ - 1);
-    r1 = std::clamp(static_cast<int>(std::floor((high.y() - origin_.y()) / cell_)), 0, rows_ - 1);
+  size_ =
+      Eigen::Vector3i(cells_along(extent.x()), cells_along(extent.y()), cells_along(extent.z()));
+  const auto cells_of = [&](const Eigen::Vector3d& low, const Eigen::Vector3d& high,
+                            Eigen::Vector3i& first, Eigen::Vector3i& last) {
+    for (int a = 0; a < 3; ++a) {
+      first(a) =
+          std::clamp(static_cast<int>(std::floor((low(a) - origin_(a)) / cell_)), 0, size_(a) - 1);
+      last(a) =
+          std::clamp(static_cast<int>(std::floor((high(a) - origin_(a)) / cell_)), 0, size_(a) - 1);
+    }
   };
-  const std::size_t cell_count = static_cast<std::size_t>(columns_) * rows_;
+  const std::size_t cell_count = static_cast<std::size_t>(size_.x()) * size_.y() * size_.z();
+  const auto index = [&](int x, int y, int z) {
+    return (static_cast<std::size_t>(z) * size_.y() + y) * size_.x() + x;
+  };
+  // Solids covering many cells (the floor, the walls) are looked at once per segment.
+  std::vector<bool> large(bounds.size(), false);
   std::vector<int> counts(cell_count, 0);
-  for (const auto& [low, high] : bounds) {
-    int c0, c1, r0, r1;
-    cells_of(low, high, c0, c1, r0, r1);
-    for (int r = r0; r <= r1; ++r) {
-      for (int c = c0; c <= c1; ++c) ++counts[static_cast<std::size_t>(r * columns_ + c)];
+  for (std::size_t i = 0; i < bounds.size(); ++i) {
+    Eigen::Vector3i first, last;
+    cells_of(bounds[i].first, bounds[i].second, first, last);
+    const Eigen::Vector3i span = last - first + Eigen::Vector3i::Ones();
+    if (static_cast<std::int64_t>(span.x()) * span.y() * span.z() > kLargeCells) {
+      large[i] = true;
+      large_.push_back(static_cast<int>(i));
+      continue;
+    }
+    for (int z = first.z(); z <= last.z(); ++z) {
+      for (int y = first.y(); y <= last.y(); ++y) {
+        for (int x = first.x(); x <= last.x(); ++x) ++counts[index(x, y, z)];
+      }
     }
   }
   cell_start_.assign(cell_count + 1, 0);
@@ -222,81 +305,82 @@ StaticSight::StaticSight(std::vector<StaticSurfaces::Solid> solids, double cell)
   cell_solids_.assign(static_cast<std::size_t>(cell_start_.back()), 0);
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < bounds.size(); ++i) {
-    int c0, c1, r0, r1;
-    cells_of(bounds[i].first, bounds[i].second, c0, c1, r0, r1);
-    for (int r = r0; r <= r1; ++r) {
-      for (int c = c0; c <= c1; ++c) {
-        cell_solids_[static_cast<std::size_t>(fill[static_cast<std::size_t>(r * columns_ + c)]++)] =
-            static_cast<int>(i);
+    if (large[i]) continue;
+    Eigen::Vector3i first, last;
+    cells_of(bounds[i].first, bounds[i].second, first, last);
+    for (int z = first.z(); z <= last.z(); ++z) {
+      for (int y = first.y(); y <= last.y(); ++y) {
+        for (int x = first.x(); x <= last.x(); ++x) {
+          cell_solids_[static_cast<std::size_t>(fill[index(x, y, z)]++)] = static_cast<int>(i);
+        }
       }
     }
   }
 }
 
-void StaticSight::FoldCell(int column, int row, SightTest& test) const {
-  const std::size_t cell = static_cast<std::size_t>(row) * static_cast<std::size_t>(columns_) +
-                           static_cast<std::size_t>(column);
-  for (int k = cell_start_[cell]; k < cell_start_[cell + 1] && !test.blocked(); ++k) {
-    const StaticSurfaces::Solid& solid =
-        solids_[static_cast<std::size_t>(cell_solids_[static_cast<std::size_t>(k)])];
-    test.Solid(solid.shape, solid.pose, solid.margin);
+void StaticSight::FoldSolid(int index, SightTest& test) const {
+  const StaticSurfaces::Solid& solid = solids_[static_cast<std::size_t>(index)];
+  if (aligned_[static_cast<std::size_t>(index)]) {
+    test.AlignedBox(solid.pose.translation(), solid.shape.half_extents);
+    return;
   }
+  test.Solid(solid.shape, solid.pose, solid.margin);
 }
 
 void StaticSight::Fold(SightTest& test) const {
   if (solids_.empty()) return;
-  // The ground track in grid units, u in [0, 1] over the part of the segment that can matter.
+  for (int i : large_) {
+    FoldSolid(i, test);
+    if (test.blocked()) return;
+  }
+  // The segment in grid units, u in [0, 1] over the part of it that can matter.
   const double reach = std::max(test.reach(), 0.0);
-  const Eigen::Vector2d g0 = (test.from().head<2>() - origin_) / cell_;
-  const Eigen::Vector2d g1 =
-      (test.from().head<2>() + reach * test.direction().head<2>() - origin_) / cell_;
-  const Eigen::Vector2d dg = g1 - g0;
+  const Eigen::Vector3d g0 = (test.from() - origin_) / cell_;
+  const Eigen::Vector3d g1 = (test.from() + reach * test.direction() - origin_) / cell_;
+  const Eigen::Vector3d dg = g1 - g0;
   // Clip to the grid grown by the registration pad (solids are registered within it).
   const double pad = kRegistrationPad / cell_;
   LineSpan u{0.0, 1.0};
-  if (!ClipSlab(g0.x(), dg.x(), -pad, columns_ + pad, u) ||
-      !ClipSlab(g0.y(), dg.y(), -pad, rows_ + pad, u)) {
-    return;
+  for (int a = 0; a < 3; ++a) {
+    if (!ClipSlab(g0(a), dg(a), -pad, size_(a) + pad, u)) return;
   }
-  const Eigen::Vector2d start = g0 + u.enter * dg;
-  const Eigen::Vector2d end = g0 + u.exit * dg;
-  int column = std::clamp(static_cast<int>(std::floor(start.x())), 0, columns_ - 1);
-  int row = std::clamp(static_cast<int>(std::floor(start.y())), 0, rows_ - 1);
-  const int last_column = std::clamp(static_cast<int>(std::floor(end.x())), 0, columns_ - 1);
-  const int last_row = std::clamp(static_cast<int>(std::floor(end.y())), 0, rows_ - 1);
-  // A 2-D grid walk (Amanatides and Woo): the next column / row boundary's u, and the step.
-  const auto setup = [](double g, double delta, int index, int& step, double& next, double& each) {
-    if (delta > 0.0) {
-      step = 1;
-      next = (index + 1 - g) / delta;
-      each = 1.0 / delta;
-    } else if (delta < 0.0) {
-      step = -1;
-      next = (index - g) / delta;
-      each = -1.0 / delta;
+  const Eigen::Vector3d start = g0 + u.enter * dg;
+  const Eigen::Vector3d end = g0 + u.exit * dg;
+  // A 3-D grid walk (Amanatides and Woo): per axis the cell, the last cell, the step, the u of
+  // the next boundary and the u between boundaries. It visits the cells from start to end.
+  Eigen::Vector3i cell, last, step;
+  Eigen::Vector3d next, each;
+  for (int a = 0; a < 3; ++a) {
+    cell(a) = std::clamp(static_cast<int>(std::floor(start(a))), 0, size_(a) - 1);
+    last(a) = std::clamp(static_cast<int>(std::floor(end(a))), 0, size_(a) - 1);
+    if (dg(a) > 0.0) {
+      step(a) = 1;
+      next(a) = (cell(a) + 1 - g0(a)) / dg(a);
+      each(a) = 1.0 / dg(a);
+    } else if (dg(a) < 0.0) {
+      step(a) = -1;
+      next(a) = (cell(a) - g0(a)) / dg(a);
+      each(a) = -1.0 / dg(a);
     } else {
-      step = 0;
-      next = kInfinity;
-      each = kInfinity;
+      step(a) = 0;
+      next(a) = kInfinity;
+      each(a) = kInfinity;
     }
-  };
-  int step_column, step_row;
-  double next_column, next_row, each_column, each_row;
-  setup(g0.x(), dg.x(), column, step_column, next_column, each_column);
-  setup(g0.y(), dg.y(), row, step_row, next_row, each_row);
+  }
   for (;;) {
-    FoldCell(column, row, test);
-    if (test.blocked()) return;
-    const bool more_columns = column != last_column;
-    const bool more_rows = row != last_row;
-    if (!more_columns && !more_rows) return;
-    if (more_columns && (!more_rows || next_column <= next_row)) {
-      column += step_column;
-      next_column += each_column;
-    } else {
-      row += step_row;
-      next_row += each_row;
+    const std::size_t c =
+        (static_cast<std::size_t>(cell.z()) * size_.y() + cell.y()) * size_.x() + cell.x();
+    for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+      FoldSolid(cell_solids_[static_cast<std::size_t>(k)], test);
+      if (test.blocked()) return;
     }
+    int axis = -1;
+    for (int a = 0; a < 3; ++a) {
+      if (cell(a) != last(a) && (axis < 0 || next(a) < next(axis))) axis = a;
+    }
+    if (axis < 0) return;
+    cell(axis) += step(axis);
+    next(axis) += each(axis);
   }
 }
 

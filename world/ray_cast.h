@@ -7,12 +7,15 @@
 // The line of sight is blocked when the first surface on the segment lies farther than a
 // tolerance from the target (the marker sits on its package's surface). That is decided per
 // solid, by the interval the line spends inside it (the slab method for boxes in any
-// orientation, the quadratic for cylinders and capsules), against the solid shrunk and grown by
-// kSightBand: a segment through the shrunk solid before the tolerance is blocked for certain, one
-// that misses the grown solid is not blocked by it. Bullet's shapes are sharp boxes, exact
-// capsules and spheres, and cylinders whose rim is rounded by their collision margin (the band
-// covers it). Anything in between (a graze within the band, an end within it, a segment starting
-// inside or on a solid, whose convex cast Bullet skips) is unsure: the caller casts the ray.
+// orientation, the quadratic for cylinders and capsules). Against an axis-aligned box (the
+// static world's boxes, the OctoMap's cells, an upright package; Bullet keeps boxes sharp) the
+// solid is shrunk and grown by kSightBand: a segment through the shrunk box before the tolerance
+// is blocked for certain, one that misses the grown box is not blocked by it. Where Bullet's
+// convex cast is not exact (curved shapes: the arm's capsules, the gripper's disc, cylinders;
+// boxes that are not axis-aligned) a segment near the solid is unsure. So is a graze within the
+// band, an end within it, and a segment starting inside or on a solid (whose convex cast Bullet
+// skips): the caller casts the ray. A solid far from the segment is never looked at: the
+// static ones are found by a walk over a ground grid.
 //
 // World frame z up, metres. Deterministic: pure functions of the shapes and the query.
 #pragma once
@@ -66,7 +69,10 @@ class SightTest {
   SightTest(const Eigen::Vector3d& from, const Eigen::Vector3d& target, double tolerance);
 
   void Box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half);
-  // Bullet's cylinder: the one of `radius` and `half_length` with its rim rounded by `margin`.
+  // The same for a box of the world's axes (pose rotation the identity), faster.
+  void AlignedBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& half);
+  // Bullet's cylinder (its rim rounded by `margin`), capsule, sphere (half_length 0): unsure
+  // within kCurvedBand, else not blocking.
   void Cylinder(const Eigen::Isometry3d& pose, double radius, double half_length, double margin);
   void Capsule(const Eigen::Isometry3d& pose, double radius, double half_length);
   // A world solid as world/simulation.cc gives it to Bullet (`margin`: its shape's margin).
@@ -84,14 +90,13 @@ class SightTest {
   double reach() const { return reach_; }  // m along direction() that can matter
 
  private:
-  // A solid Bullet's convex cast does not meet exactly: near it (`grown` by kRoughBand), unsure.
-  void Rough(const std::optional<LineSpan>& grown);
-  // One solid's spans: grown, and the shrunk ones (any of them entered is a certain hit).
-  void Fold(const std::optional<LineSpan>& grown, const std::optional<LineSpan>& shrunk_a,
-            const std::optional<LineSpan>& shrunk_b);
+  // Whether a solid's grown span can matter: met, not behind the start, entered by the reach.
+  bool Near(const std::optional<LineSpan>& grown) const;
 
   Eigen::Vector3d from_;
   Eigen::Vector3d direction_;
+  Eigen::Vector3d inverse_ = Eigen::Vector3d::Zero();  // 1 / direction, 0 where parallel
+  bool parallel_[3] = {false, false, false};           // |direction| < 1e-12 along an axis
   double limit_ = 0.0;  // m: a hit before this blocks, one after does not
   double reach_ = 0.0;  // limit_ + the band
   bool blocked_ = false;
@@ -99,13 +104,15 @@ class SightTest {
 };
 
 // The static world's solids (StaticSurfaces::Solid: boxes, cylinders, spheres, capsules, the
-// OctoMap's cells) indexed by a uniform grid over the ground plane, each in every cell its
-// bounding box grown by kRegistrationPad overlaps; a segment visits the cells its ground track
-// crosses (a 2-D grid walk).
+// OctoMap's cells) indexed by a uniform 3-D grid, each in every cell its bounding box grown by
+// kRegistrationPad overlaps, but those covering more than kLargeCells cells (the floor, the
+// walls), which every segment looks at once; a segment visits the cells it crosses (a 3-D grid
+// walk), from its start.
 class StaticSight {
  public:
-  explicit StaticSight(std::vector<StaticSurfaces::Solid> solids, double cell = 0.25);
-  static constexpr std::int64_t kMaxCells = 1 << 20;
+  explicit StaticSight(std::vector<StaticSurfaces::Solid> solids, double cell = 0.5);
+  static constexpr std::int64_t kMaxCells = 1 << 21;
+  static constexpr std::int64_t kLargeCells = 64;
   static constexpr double kRegistrationPad = 10.0 * kSightBand;  // m
 
   // Folds every solid near the segment of `test` into it; stops once it is blocked.
@@ -114,12 +121,14 @@ class StaticSight {
   int solid_count() const { return static_cast<int>(solids_.size()); }
 
  private:
-  void FoldCell(int column, int row, SightTest& test) const;
+  void FoldSolid(int index, SightTest& test) const;
 
   std::vector<StaticSurfaces::Solid> solids_;
-  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  // m, the grid's low corner
-  double cell_ = 0.25;                                // m
-  int columns_ = 0, rows_ = 0;
+  std::vector<char> aligned_;  // per solid: a box of the world's axes (AlignedBox)
+  std::vector<int> large_;     // solids looked at by every segment
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();  // m, the grid's low corner
+  double cell_ = 0.5;                                 // m
+  Eigen::Vector3i size_ = Eigen::Vector3i::Zero();    // cells along x, y, z
   std::vector<int> cell_start_;  // CSR: solids of cell c are entries [start[c], start[c + 1])
   std::vector<int> cell_solids_;
 };

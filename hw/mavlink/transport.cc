@@ -84,8 +84,8 @@ class QueuedTransport : public Transport {
   mutable std::mutex mutex_;
   asio::io_context io_;
   ByteQueue queue_;
-  // The descriptor WaitReadable polls. Neither transport sets it, so poll() ignores it and
-  // WaitReadable waits out its timeout.
+  // The descriptor WaitReadable polls: the derived transport's socket or port, set once it is
+  // open (-1 before, which poll() ignores).
   int fd_ = -1;
 
   // For a derived constructor that could not open: *error = why, and ok() is false.
@@ -127,6 +127,7 @@ class UdpTransport final : public QueuedTransport {
                       std::to_string(local.port()) + ": " + ec.message());
       return;
     }
+    fd_ = socket_.native_handle();
     Arm();
   }
   bool Send(std::span<const std::uint8_t> bytes) override {
@@ -189,6 +190,7 @@ class SerialTransport final : public QueuedTransport {
       Fail(error, "cannot open serial " + device + ": " + ec.message());
       return;
     }
+    fd_ = port_.native_handle();
     Arm();
   }
   bool Send(std::span<const std::uint8_t> bytes) override {

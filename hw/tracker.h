@@ -32,13 +32,18 @@ struct TrackerOutput {
   bool healthy = false;
   std::vector<TrackedMarker> markers;  // ascending id
 
-  // The marker with `id`, nullptr when absent.
-  const TrackedMarker* Find(int id) const {
+  // The marker with `id`, nullptr when absent. The pointer is into `markers`, so Find is only
+  // for an output that outlives it: on a temporary (`tracker.Output().Find(id)`) it does not
+  // compile; ask Has, or keep the output in a variable.
+  const TrackedMarker* Find(int id) const& {
     for (const TrackedMarker& marker : markers) {
       if (marker.id == id) return &marker;
     }
     return nullptr;
   }
+  const TrackedMarker* Find(int id) const&& = delete;
+  // Whether the marker with `id` is tracked; usable on a temporary.
+  bool Has(int id) const { return Find(id) != nullptr; }
 };
 
 class Tracker {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 namespace sortie::hw {
 namespace {
@@ -38,8 +39,34 @@ TEST(MarkerMemoryTest, ListsTheLastPoseOfEachMarkerByIdWithItsAgeAndForgetsAfter
   EXPECT_TRUE(output.healthy);
   ASSERT_EQ(output.markers.size(), 1u);
   EXPECT_EQ(output.markers[0].id, 7);
-  EXPECT_NE(memory.Output(2.5).Find(7), nullptr);    // unseen for exactly forget_after_s: kept
-  EXPECT_EQ(memory.Output(2.625).Find(7), nullptr);  // longer: dropped
+  EXPECT_TRUE(memory.Output(2.5).Has(7));     // unseen for exactly forget_after_s: kept
+  EXPECT_FALSE(memory.Output(2.625).Has(7));  // longer: dropped
+}
+
+// Find points into the output's `markers`: it compiles on an output that is kept and not on a
+// temporary one (where the pointer would dangle at the end of the statement); Has works on both.
+template <typename Output>
+concept FindCompilesOn = requires(Output&& output) {
+  std::forward<Output>(output).Find(1);
+};
+template <typename Output>
+concept HasCompilesOn = requires(Output&& output) {
+  std::forward<Output>(output).Has(1);
+};
+static_assert(FindCompilesOn<const TrackerOutput&>);
+static_assert(!FindCompilesOn<TrackerOutput>);  // a temporary (prvalue/xvalue)
+static_assert(!FindCompilesOn<const TrackerOutput>);
+static_assert(HasCompilesOn<TrackerOutput>);
+
+TEST(TrackerOutputTest, HasTellsWhetherAMarkerIsTrackedAndFindPointsIntoTheKeptOutput) {
+  TrackerOutput output;
+  output.markers = {{.id = 2, .age_s = 0.5}, {.id = 5, .age_s = 0.25}};
+  EXPECT_TRUE(output.Has(2));
+  EXPECT_TRUE(output.Has(5));
+  EXPECT_FALSE(output.Has(3));
+  ASSERT_EQ(output.Find(5), &output.markers[1]);
+  EXPECT_EQ(output.Find(3), nullptr);
+  EXPECT_TRUE(TrackerOutput(output).Has(5));  // on a temporary
 }
 
 TEST(MarkerMemoryTest, HealthyUntilFrameTimeoutAfterTheLastFrameThenNotRespondingWithItsReason) {

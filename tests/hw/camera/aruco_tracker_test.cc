@@ -276,7 +276,7 @@ TEST_F(ArucoTest, TrackerAgesAnOccludedOrOutOfViewMarkerThenDropsItAndTurnsUnhea
 
   // Back in view: found again with age 0.
   tracker.ProcessFrame(Render(detector_.dictionary(), 5, truth, calibration, {}), 1.3);
-  ASSERT_NE(tracker.Output().Find(5), nullptr);
+  ASSERT_TRUE(tracker.Output().Has(5));
 
   // The camera delivers empty frames, then nothing: unhealthy after the frame timeout.
   tracker.ProcessFrame(cv::Mat(), 1.6);
@@ -303,8 +303,9 @@ TEST_F(ArucoTest, VideoCaptureSourceReadsAnImageSequenceThroughTheTracker) {
   int frames = 0;
   while (frames < 10 && tracker.PollSource(source, 0.1 * frames)) ++frames;
   EXPECT_EQ(frames, 3);
-  ASSERT_NE(tracker.Output().Find(9), nullptr);
-  EXPECT_NEAR(tracker.Output().Find(9)->pose_in_camera.translation().z(), 1.0, 0.02);
+  const TrackerOutput output = tracker.Output();
+  ASSERT_NE(output.Find(9), nullptr);
+  EXPECT_NEAR(output.Find(9)->pose_in_camera.translation().z(), 1.0, 0.02);
   EXPECT_THROW(VideoCaptureSource((dir / "missing_%04d.png").string()), std::runtime_error);
 }
 

@@ -234,7 +234,7 @@ TEST(PinholeCameraTest, SimTrackerDeliversFramesLate) {
   config.initial_joints = config.arm.folded_right;
   SimHardware hardware(world, 10, config);
   HoldAt(hardware, ViewingPose(), 0.04);  // first frame at t = 0, delivered at 0.05 s
-  EXPECT_EQ(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  EXPECT_FALSE(hardware.tracker().Output().Has(kPackageMarker));
   HoldAt(hardware, ViewingPose(), 0.02);
   const TrackerOutput output = hardware.tracker().Output();  // Find points into it
   const TrackedMarker* marker = output.Find(kPackageMarker);

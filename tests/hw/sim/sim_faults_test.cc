@@ -192,7 +192,7 @@ TEST(SimFaultsTest, CameraStopsResponding) {
   hardware.arm().Fold(ArmFoldPose::kFoldedRight);
   HoldAt(hardware, ViewingPose(), 0.9);
   EXPECT_TRUE(hardware.tracker().Output().healthy);
-  EXPECT_NE(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  EXPECT_TRUE(hardware.tracker().Output().Has(kPackageMarker));
   HoldAt(hardware, ViewingPose(), 0.7);
   EXPECT_FALSE(hardware.tracker().Output().healthy);
   EXPECT_EQ(hardware.tracker().Status().health, DriverHealth::kNotResponding);
@@ -203,12 +203,12 @@ TEST(SimFaultsTest, MarkerOcclusionHidesMarkersInItsWindow) {
   SimHardware hardware(TestWorld(), 8, ViewConfig(), Scenario("marker_occlusion"));
   hardware.arm().Fold(ArmFoldPose::kFoldedRight);
   HoldAt(hardware, ViewingPose(), 0.9);
-  EXPECT_NE(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  EXPECT_TRUE(hardware.tracker().Output().Has(kPackageMarker));
   HoldAt(hardware, ViewingPose(), 1.5);  // t = 2.4 s, unseen since 1 s
   EXPECT_TRUE(hardware.tracker().Output().healthy);
-  EXPECT_EQ(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  EXPECT_FALSE(hardware.tracker().Output().Has(kPackageMarker));
   HoldAt(hardware, ViewingPose(), 1.0);  // window ended at 3 s
-  EXPECT_NE(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  EXPECT_TRUE(hardware.tracker().Output().Has(kPackageMarker));
 }
 
 TEST(SimFaultsTest, TrackerConfusesMarkerIds) {

@@ -259,9 +259,9 @@ TEST(SimTrackerTest, TheGripperHidesTheMarkerWhenItReachesThePlate) {
   Eigen::Isometry3d back_off = grasp;
   back_off.translation().x() -= 0.4;
   HoldAt(hardware, back_off, 0.3);
-  ASSERT_NE(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  ASSERT_TRUE(hardware.tracker().Output().Has(kPackageMarker));
   HoldAt(hardware, grasp, 1.2);
-  EXPECT_EQ(hardware.tracker().Output().Find(kPackageMarker), nullptr);
+  EXPECT_FALSE(hardware.tracker().Output().Has(kPackageMarker));
   EXPECT_TRUE(hardware.tracker().Output().healthy);
 }
 

@@ -270,8 +270,40 @@ std::vector<std::string> CheckScenario(const Scenario& scenario, const MissionMo
                        " runs no such action)");
     }
   };
+  // What `guard NAME = ...` scripts: a behaviour in a row's guard (BehaviourHost::EvaluateGuard).
+  const auto guard = [&](const ScenarioStep& step, const std::string& name) {
+    const bool in_rows =
+        std::any_of(model.transitions.begin(), model.transitions.end(), [&](const Transition& t) {
+          return t.guard &&
+                 std::any_of(t.guard->calls.begin(), t.guard->calls.end(),
+                             [&](const BehaviourCall& call) { return call.name == name; });
+        });
+    if (!in_rows) {
+      errors.push_back(where(step) + "unknown guard '" + name + "' (mission " + model.name +
+                       " guards no row with it)");
+    }
+  };
+  // What `internal NAME = ...` scripts: a state's `while NAME => Event`
+  // (BehaviourHost::PollInternalAction).
+  const auto internal = [&](const ScenarioStep& step, const std::string& name) {
+    const bool in_states =
+        std::any_of(model.states.begin(), model.states.end(), [&](const State& s) {
+          return std::any_of(s.internal_actions.begin(), s.internal_actions.end(),
+                             [&](const InternalAction& a) { return a.call.name == name; });
+        });
+    if (!in_states) {
+      errors.push_back(where(step) + "unknown internal action '" + name + "' (mission " +
+                       model.name + " has no 'while " + name + " => EVENT')");
+    }
+  };
   for (const ScenarioStep& step : scenario.steps) {
     switch (step.kind) {
+      case ScenarioStep::Kind::kGuard:
+        guard(step, step.name);
+        break;
+      case ScenarioStep::Kind::kInternal:
+        internal(step, step.name);
+        break;
       case ScenarioStep::Kind::kExpectState:
       case ScenarioStep::Kind::kExpectTimeout:
         state(step, step.name);

@@ -78,8 +78,10 @@ std::optional<Scenario> ParseScenario(std::string_view text, const std::string& 
 
 // Names in the steps that the mission does not have ("FILE:LINE: unknown state 'X' ..."):
 // `expect state X`, `expect timeout in X`, the states and event of `expect fired` /
-// `expect retry-exhausted`, `expect rejected E in S`, and the action of `expect action NAME` (one
-// the mission runs as an entry, exit, row or retry action). An error, not a failed expectation.
+// `expect retry-exhausted`, `expect rejected E in S`, the action of `expect action NAME` (one
+// the mission runs as an entry, exit, row or retry action), the guard of `guard NAME = ...` (one
+// in a row's guard) and the internal action of `internal NAME = ...` (a state's `while NAME`).
+// An error, not a failed expectation.
 std::vector<std::string> CheckScenario(const Scenario& scenario, const MissionModel& model);
 
 // Traces longer than this stop a scenario with an error (bounded memory for `tick 10000000`).

@@ -140,6 +140,49 @@ TEST(ScenarioFile, AnActionCountIsAWholeNumberAndTheActionOneTheMissionRuns) {
             "action)");
 }
 
+// `guard NAME = ...` and `internal NAME = ...` script behaviours by name; a name the mission never
+// evaluates as a guard or polls as an internal action used to be accepted and silently do
+// nothing, so a misspelt `guard batery_above = fail` left the guard passing.
+TEST(ScenarioFile, AScriptedGuardOrInternalActionIsOneTheMissionHas) {
+  std::string error;
+  const auto scenario = ParseScenario(
+      "mission m\n"
+      "guard battery_above = fail\n"  // a row's guard
+      "guard goal_valid = pass\n"     // the second call of a row's guard
+      "guard batery_above = fail\n"   // misspelt
+      "guard landed = pass\n"         // an internal action, not a guard
+      "internal landed = once\n"      // a state's `while landed`
+      "internal landd = fire\n"       // misspelt
+      "internal goal_valid = fire\n"  // a guard, not an internal action
+      "internal takeoff = once\n",    // a row action
+      "u.scenario", &error);
+  ASSERT_TRUE(scenario) << error;
+  const ScenarioRun run =
+      RunScenario(*scenario, testing::UavBasicModel(), &testing::MakeInterpreter);
+  ASSERT_EQ(run.errors.size(), 5u);
+  EXPECT_EQ(run.errors[0],
+            "u.scenario:4: unknown guard 'batery_above' (mission uav_basic guards no row with it)");
+  EXPECT_EQ(run.errors[1],
+            "u.scenario:5: unknown guard 'landed' (mission uav_basic guards no row with it)");
+  EXPECT_EQ(run.errors[2],
+            "u.scenario:7: unknown internal action 'landd' (mission uav_basic has no 'while "
+            "landd => EVENT')");
+  EXPECT_NE(run.errors[3].find("u.scenario:8: unknown internal action 'goal_valid'"),
+            std::string::npos);
+  EXPECT_NE(run.errors[4].find("u.scenario:9: unknown internal action 'takeoff'"),
+            std::string::npos);
+  EXPECT_EQ(run.failed(), 5);
+
+  const auto known = ParseScenario(
+      "mission m\nguard battery_above = fail\ninternal battery_low = once\nexpect state "
+      "Landed\n",
+      "k.scenario", &error);
+  ASSERT_TRUE(known) << error;
+  const ScenarioRun ok = RunScenario(*known, testing::UavBasicModel(), &testing::MakeInterpreter);
+  EXPECT_TRUE(ok.errors.empty()) << ok.errors.front();
+  EXPECT_EQ(ok.passed(), 1);
+}
+
 TEST(ScenarioFile, JunitReportNamesEveryScenarioAndItsFailures) {
   std::string error;
   const auto file = ParseScenarioFile(kManyScenarios, "many.scenario", &error);

@@ -142,6 +142,39 @@ TEST_F(TestCommandTest, AnUnknownStateInAScenarioIsAnErrorExitingTwoNotAFailure)
       << run.err;
 }
 
+TEST_F(TestCommandTest, AnUnknownGuardOrInternalActionInAScenarioIsAnErrorExitingTwo) {
+  Write("guarded.mission", R"(mission guarded_test
+robot uav
+tick 50 Hz
+initial Idle
+operator event Go
+event Done
+state Idle
+state Busy { while landed => Done }
+final state Finished success
+Idle --Go--> Busy [battery_above(30 %)]
+Busy --Done--> Finished
+)");
+  const std::string known =
+      Write("known.scenario",
+            "mission guarded.mission\nguard battery_above = pass\ninternal landed = once\npost "
+            "Go\ntick 2\nexpect state Finished\n");
+  const CommandRun ok = SortieTest({known, "--engine", "interp"});
+  EXPECT_EQ(ok.code, 0) << ok.out << ok.err;
+
+  const std::string file =
+      Write("unknown.scenario",
+            "mission guarded.mission\nscenario a\nguard battery_abov = fail\npost Go\ninternal "
+            "landing = once\ntick\n");
+  const CommandRun run = SortieTest({file, "--engine", "interp"});
+  EXPECT_EQ(run.code, kExitUsage) << run.out << run.err;
+  EXPECT_NE(run.err.find("unknown.scenario:3: unknown guard 'battery_abov'"), std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("unknown.scenario:5: unknown internal action 'landing'"),
+            std::string::npos)
+      << run.err;
+}
+
 TEST_F(TestCommandTest, AMalformedScenarioFileExitsTwo) {
   const std::string file = Write("bad.scenario", "mission scratch.mission\nexpect statte Idle\n");
   const CommandRun run = SortieTest({file});

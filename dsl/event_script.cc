@@ -92,12 +92,20 @@ std::optional<Value> ParseLiteral(std::string_view text, std::string* error) {
     }
     return Value::Integer(integer);
   }
+  // strtod reads 1e999 as infinity (nan and inf are not read as numbers at all): refused, as
+  // is a finite number that overflows in its unit's conversion (1e307 min).
+  const auto not_finite = [&] {
+    *error = "number '" + std::string(text) + "' is out of range (not a finite number)";
+    return std::nullopt;
+  };
+  if (!std::isfinite(number)) return not_finite();
   if (unit.empty()) return Value::Number(number);
   const UnitInfo* info = FindUnit(unit);
   if (info == nullptr) {
     *error = "unknown unit '" + std::string(unit) + "' in '" + std::string(text) + "'";
     return std::nullopt;
   }
+  if (!std::isfinite(number * info->to_si)) return not_finite();
   return Value::Number(number * info->to_si, info->dimension);
 }
 

@@ -35,7 +35,8 @@ struct EventCall {
 };
 
 // "1.5 m" (-> 1.5, kLength), "30 %" (-> 0.30, kRatio), "90 deg" (-> pi/2, kAngle), "3" (integer),
-// "2.5" (number), "true", "\"text\"". nullopt and `error` set for anything else.
+// "2.5" (number), "true", "\"text\"". nullopt and `error` set for anything else, including a
+// number that is not finite (1e999, or 1e307 min once in SI; nan and inf are not numbers here).
 std::optional<Value> ParseLiteral(std::string_view text, std::string* error);
 std::optional<EventCall> ParseEventCall(std::string_view text, std::string* error);
 

@@ -75,6 +75,30 @@ TEST(ResolveEventCall, ChecksNamesAndTypesOfArguments) {
             "mission uav_basic declares no event 'Fly'");
 }
 
+// 1e999 used to be read (strtod) as infinity and posted as an argument; nan and inf never were
+// numbers. Every non-finite value is refused where it is written.
+TEST(ParseLiteral, RefusesNumbersThatAreNotFinite) {
+  std::string error;
+  for (const char* bad :
+       {"1e999", "-1e999", "1e999 m", "1e307 min", "nan", "inf", "-inf", "NaN m"}) {
+    EXPECT_FALSE(ParseLiteral(bad, &error)) << bad;
+  }
+  EXPECT_FALSE(ParseLiteral("1e999", &error));
+  EXPECT_EQ(error, "number '1e999' is out of range (not a finite number)");
+  EXPECT_FALSE(ParseLiteral("1e307 min", &error));
+  EXPECT_EQ(error, "number '1e307 min' is out of range (not a finite number)");
+  EXPECT_EQ(ParseLiteral("1e308", &error), Value::Number(1e308));
+  const auto large = ParseLiteral("1e300 min", &error);
+  ASSERT_TRUE(large) << error;
+  EXPECT_DOUBLE_EQ(large->number, 6e301);
+
+  EXPECT_FALSE(ParseEventScript("at 1 s Takeoff\nat 2 s PositionYaw(x: 1e999 m, y: 0 m)\n",
+                                "ops.events", &error));
+  EXPECT_EQ(error, "ops.events:2: number '1e999 m' is out of range (not a finite number)");
+  EXPECT_FALSE(ParseEventScript("on enter Hovering PositionYaw(x: nan m)\n", "ops.events", &error));
+  EXPECT_EQ(error.rfind("ops.events:1: expected a value", 0), 0u) << error;
+}
+
 TEST(EventScript, ReportsSyntaxErrorsWithFileAndLine) {
   std::string error;
   EXPECT_FALSE(ParseEventScript("at 1 s Takeoff\nsoon Land\n", "ops.events", &error));

@@ -183,6 +183,16 @@ TEST(ScenarioFile, AScriptedGuardOrInternalActionIsOneTheMissionHas) {
   EXPECT_EQ(ok.passed(), 1);
 }
 
+TEST(ScenarioFile, ANonFiniteEventArgumentIsASyntaxErrorWithItsLine) {
+  std::string error;
+  EXPECT_FALSE(ParseScenario("mission m\npost Takeoff\npost PositionYaw(x: 1e999 m)\n",
+                             "t.scenario", &error));
+  EXPECT_EQ(error, "t.scenario:3: number '1e999 m' is out of range (not a finite number)");
+  EXPECT_FALSE(ParseScenario("mission m\ninternal altitude_above = fire (height: -1e999)\n",
+                             "t.scenario", &error));
+  EXPECT_EQ(error, "t.scenario:2: number '-1e999' is out of range (not a finite number)");
+}
+
 TEST(ScenarioFile, JunitReportNamesEveryScenarioAndItsFailures) {
   std::string error;
   const auto file = ParseScenarioFile(kManyScenarios, "many.scenario", &error);

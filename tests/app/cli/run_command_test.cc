@@ -246,6 +246,19 @@ TEST_F(RunCommandTest,
   EXPECT_TRUE(fs::exists(Db()));
 }
 
+// A number that is not finite in an event argument (1e999 was read as infinity and posted) is a
+// syntax error of the script: FILE:LINE, exit 2, before any trial or database.
+TEST_F(RunCommandTest, ANonFiniteEventArgumentIsRefusedWithFileAndLineBeforeAnyTrial) {
+  const std::string script =
+      Write("huge.events", "at 0.5 s Takeoff\nat 2 s PackageFound(id: 1e999)\n");
+  const CliResult r = RunCli({kMission, "--events", script, "--db", Db()});
+  EXPECT_EQ(r.code, kExitUsage) << r.out << r.err;
+  EXPECT_NE(r.err.find(script + ":2: number '1e999' is out of range (not a finite number)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(Db()));
+}
+
 TEST_F(RunCommandTest, ADatabaseThatIsNotSortiesIsRefusedAndLeftUntouched) {
   const std::string db = Write("other.db", "this is not an sqlite file at all\n");
   const CliResult r = RunCli({kMission, "--db", db, "--max-time", "5"});

@@ -724,12 +724,19 @@ struct TrialDatabase::Impl {
         "sample_count, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   }
 
+  // `sql` prepared into `insert` on first use (a statement on a table that an older file may
+  // not have, or that only some campaigns write to).
+  Statement& PreparedOnFirstUse(std::unique_ptr<Statement>& insert, const char* sql) {
+    if (!insert) insert = std::make_unique<Statement>(db, path_text, sql);
+    return *insert;
+  }
+
   // The insert `sql` into `table`, a table added to the schema after files of its version were
   // written: prepared into `insert` on first use, so that a file without the table still opens;
   // nullptr while the file has not got it.
   Statement* LateInsert(std::unique_ptr<Statement>& insert, const char* table, const char* sql) {
-    if (!insert && HasTable(table)) insert = std::make_unique<Statement>(db, path_text, sql);
-    return insert.get();
+    if (!insert && !HasTable(table)) return nullptr;
+    return &PreparedOnFirstUse(insert, sql);
   }
 
   // Issue 16: the injected_faults table (a file created before it has not got it: writing a fault
@@ -764,14 +771,11 @@ struct TrialDatabase::Impl {
   // read-only older file has none: its trials read back with zero counts).
   bool HasTrackerUsage() const { return file_version >= 3; }
   Statement& InsertTrackerUsage() {
-    if (!insert_tracker_usage) {
-      insert_tracker_usage = std::make_unique<Statement>(
-          db, path_text,
-          "INSERT INTO tracker_usage (campaign_id, trial_index, acceleration_periods, "
-          "mpc_periods, mpc_solves, mpc_converged_solves, mpc_failed_solves, "
-          "excluded_tracking_periods) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-    }
-    return *insert_tracker_usage;
+    return PreparedOnFirstUse(
+        insert_tracker_usage,
+        "INSERT INTO tracker_usage (campaign_id, trial_index, acceleration_periods, mpc_periods, "
+        "mpc_solves, mpc_converged_solves, mpc_failed_solves, excluded_tracking_periods) VALUES "
+        "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   }
 
   // Throws kNoSuchCampaign (listing the campaigns there are) unless the campaign exists.

@@ -144,8 +144,7 @@ TEST(ScenarioFile, AnActionCountIsAWholeNumberAndTheActionOneTheMissionRuns) {
 // evaluates as a guard or polls as an internal action used to be accepted and silently do
 // nothing, so a misspelt `guard batery_above = fail` left the guard passing.
 TEST(ScenarioFile, AScriptedGuardOrInternalActionIsOneTheMissionHas) {
-  std::string error;
-  const auto scenario = ParseScenario(
+  const ScenarioRun run = RunText(
       "mission m\n"
       "guard battery_above = fail\n"  // a row's guard
       "guard goal_valid = pass\n"     // the second call of a row's guard
@@ -155,30 +154,25 @@ TEST(ScenarioFile, AScriptedGuardOrInternalActionIsOneTheMissionHas) {
       "internal landd = fire\n"       // misspelt
       "internal goal_valid = fire\n"  // a guard, not an internal action
       "internal takeoff = once\n",    // a row action
-      "u.scenario", &error);
-  ASSERT_TRUE(scenario) << error;
-  const ScenarioRun run =
-      RunScenario(*scenario, testing::UavBasicModel(), &testing::MakeInterpreter);
+      testing::UavBasicModel());
   ASSERT_EQ(run.errors.size(), 5u);
   EXPECT_EQ(run.errors[0],
-            "u.scenario:4: unknown guard 'batery_above' (mission uav_basic guards no row with it)");
+            "t.scenario:4: unknown guard 'batery_above' (mission uav_basic guards no row with it)");
   EXPECT_EQ(run.errors[1],
-            "u.scenario:5: unknown guard 'landed' (mission uav_basic guards no row with it)");
+            "t.scenario:5: unknown guard 'landed' (mission uav_basic guards no row with it)");
   EXPECT_EQ(run.errors[2],
-            "u.scenario:7: unknown internal action 'landd' (mission uav_basic has no 'while "
+            "t.scenario:7: unknown internal action 'landd' (mission uav_basic has no 'while "
             "landd => EVENT')");
-  EXPECT_NE(run.errors[3].find("u.scenario:8: unknown internal action 'goal_valid'"),
+  EXPECT_NE(run.errors[3].find("t.scenario:8: unknown internal action 'goal_valid'"),
             std::string::npos);
-  EXPECT_NE(run.errors[4].find("u.scenario:9: unknown internal action 'takeoff'"),
+  EXPECT_NE(run.errors[4].find("t.scenario:9: unknown internal action 'takeoff'"),
             std::string::npos);
   EXPECT_EQ(run.failed(), 5);
 
-  const auto known = ParseScenario(
+  const ScenarioRun ok = RunText(
       "mission m\nguard battery_above = fail\ninternal battery_low = once\nexpect state "
       "Landed\n",
-      "k.scenario", &error);
-  ASSERT_TRUE(known) << error;
-  const ScenarioRun ok = RunScenario(*known, testing::UavBasicModel(), &testing::MakeInterpreter);
+      testing::UavBasicModel());
   EXPECT_TRUE(ok.errors.empty()) << ok.errors.front();
   EXPECT_EQ(ok.passed(), 1);
 }

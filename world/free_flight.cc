@@ -26,7 +26,7 @@ Eigen::Isometry3d HingeMotion(const Eigen::Vector3d& point, double angle) {
   return motion;
 }
 
-// Positions, inertias, Jacobians and velocity-product accelerations of every link at a state.
+// Positions, inertias and Jacobians of every link at a state.
 struct Kinematics {
   int count = 0;
   std::array<Eigen::Isometry3d, kMaxFreeFlightLinks> pose;
@@ -35,7 +35,10 @@ struct Kinematics {
   Eigen::Vector3d axis, shoulder, elbow;  // world
 };
 
-Kinematics Evaluate(const FreeFlightModel& model, const FreeFlightState& state) {
+// `with_inertia` false leaves `inertia` unset: the link motions (Motions) need only the poses and
+// Jacobians, and the world-frame inertias are four 3x3 products per link.
+Kinematics Evaluate(const FreeFlightModel& model, const FreeFlightState& state,
+                    bool with_inertia = true) {
   Kinematics k;
   k.count = model.link_count;
   const Eigen::Matrix3d& rotation = state.body_pose.linear();
@@ -54,7 +57,7 @@ Kinematics Evaluate(const FreeFlightModel& model, const FreeFlightState& state) 
                                                          : elbow_motion * link.frame_at_zero;
     k.pose[index] = state.body_pose * in_body;
     const Eigen::Matrix3d& r = k.pose[index].linear();
-    k.inertia[index] = r * link.inertia_diagonal.asDiagonal() * r.transpose();
+    if (with_inertia) k.inertia[index] = r * link.inertia_diagonal.asDiagonal() * r.transpose();
     const Eigen::Vector3d c = k.pose[index].translation();
     Jacobian& j = k.jacobian[index];
     j.setZero();
@@ -201,7 +204,7 @@ std::array<LinkMotion, kMaxFreeFlightLinks> Motions(const Kinematics& k, const V
 
 std::array<LinkMotion, kMaxFreeFlightLinks> FreeFlightLinks(const FreeFlightModel& model,
                                                             const FreeFlightState& state) {
-  return Motions(Evaluate(model, state), Generalised(state));
+  return Motions(Evaluate(model, state, false), Generalised(state));
 }
 
 Eigen::Matrix<double, 8, 8> FreeFlightMassMatrix(const FreeFlightModel& model,
@@ -298,7 +301,7 @@ FreeFlightStepResult StepFreeFlight(const FreeFlightModel& model, const FreeFlig
   next.body_pose.linear() =
       IntegrateOrientation(state.body_pose.linear(), next.angular_velocity, dt);
   next.joints = state.joints + dt * next.joint_rates;
-  result.links = Motions(Evaluate(model, next), u_next);
+  result.links = Motions(Evaluate(model, next, false), u_next);
 
   if (model.link_count == kMaxFreeFlightLinks) {
     // The payload's Newton-Euler equations over the step give the load the forearm carried.

@@ -474,12 +474,15 @@ struct Simulation::Impl {
   // One analytic step of the robot (world/free_flight.h) from the state in Bullet's bodies, the
   // forces applied to them this step and the motors' targets; the result is written back.
   void FreeFlightStep() {
-    FreeFlightModel model = free_flight_model;
+    // The robot's model as built; a copy with the payload only while one is carried.
+    std::optional<FreeFlightModel> with_payload;
     btRigidBody* payload = attached ? packages[static_cast<std::size_t>(*attached)].get() : nullptr;
     if (payload != nullptr) {
-      model.link_count = 4;
-      model.links[3] = LinkOf(*payload, ForearmInBody(0.0, 0.0) * grip_in_forearm, 2);
+      with_payload = free_flight_model;
+      with_payload->link_count = 4;
+      with_payload->links[3] = LinkOf(*payload, ForearmInBody(0.0, 0.0) * grip_in_forearm, 2);
     }
+    const FreeFlightModel& model = with_payload ? *with_payload : free_flight_model;
     const ArmState arm = Joints();
     FreeFlightState state;
     state.body_pose = FromBullet(body->getWorldTransform());
@@ -565,7 +568,8 @@ struct Simulation::Impl {
 
   bool WithinTolerance(int index) const {
     const RobotDescription& robot = world.robot;
-    if (BeyondPlate(index, EndEffector().translation(),
+    const Eigen::Isometry3d effector = EndEffector();
+    if (BeyondPlate(index, effector.translation(),
                     std::hypot(std::max(0.005, robot.attach_perpendicular_tolerance),
                                robot.attach_parallel_tolerance))) {
       return false;
@@ -574,7 +578,6 @@ struct Simulation::Impl {
     const Eigen::Isometry3d plate =
         FromBullet(packages[static_cast<std::size_t>(index)]->getWorldTransform()) *
         package.plate_in_package;
-    const Eigen::Isometry3d effector = EndEffector();
     const Eigen::Vector3d normal = plate.linear().col(2);
     const Eigen::Vector3d offset = effector.translation() - plate.translation();
     const double perpendicular = offset.dot(normal);
@@ -833,12 +836,14 @@ struct Simulation::Impl {
       if (BeyondPlate(i, effector.translation(), std::hypot(0.005, 0.5 * package.plate_size))) {
         continue;
       }
-      const auto [perpendicular, parallel] = PlateOffsets(i);
-      const Eigen::Vector3d plate_normal =
-          (FromBullet(packages[static_cast<std::size_t>(i)]->getWorldTransform()) *
-           package.plate_in_package)
-              .linear()
-              .col(2);
+      // PlateOffsets(i), with the end effector and the plate's frame evaluated once.
+      const Eigen::Isometry3d plate =
+          FromBullet(packages[static_cast<std::size_t>(i)]->getWorldTransform()) *
+          package.plate_in_package;
+      const Eigen::Vector3d plate_normal = plate.linear().col(2);
+      const Eigen::Vector3d offset = effector.translation() - plate.translation();
+      const double perpendicular = offset.dot(plate_normal);
+      const double parallel = (offset - perpendicular * plate_normal).norm();
       if (perpendicular >= -0.005 && perpendicular <= 0.004 &&
           parallel <= 0.5 * package.plate_size &&
           -face_normal.dot(plate_normal) >= std::cos(robot.attach_max_angle)) {

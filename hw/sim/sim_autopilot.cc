@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "world/simulation.h"
 
@@ -41,7 +42,13 @@ controllers::QuadrotorState SimAutopilot::TrueVehicle() const {
   controllers::QuadrotorState vehicle;
   vehicle.position = body.pose.translation();
   vehicle.velocity = body.linear_velocity;
-  vehicle.euler_angles = controllers::EulerFromRotation(rotation);
+  // EulerFromRotation (two atan2 and an asin) is a pure function of the rotation matrix; the
+  // bitwise comparison keeps -0 and +0 apart, so that the cached angles are exactly its own.
+  if (std::memcmp(rotation.data(), euler_rotation_.data(), sizeof(double) * 9) != 0) {
+    euler_rotation_ = rotation;
+    euler_angles_ = controllers::EulerFromRotation(rotation);
+  }
+  vehicle.euler_angles = euler_angles_;
   vehicle.euler_angles.x() += config_.attitude_bias_rad.x();
   vehicle.euler_angles.y() += config_.attitude_bias_rad.y();
   vehicle.angular_velocity = rotation.transpose() * body.angular_velocity;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <variant>
 
@@ -136,6 +137,11 @@ class SimAutopilot final : public Autopilot {
   Eigen::Vector3d lagged_torque_ = Eigen::Vector3d::Zero();
 
   AutopilotState reported_;
+  // TrueVehicle's Euler angles for the rotation they were computed from (bit for bit): AfterStep
+  // and the next step's BeforeStep read the same body state. NaN: nothing computed yet.
+  mutable Eigen::Matrix3d euler_rotation_ =
+      Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  mutable Eigen::Vector3d euler_angles_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace sortie::hw::sim

@@ -1085,7 +1085,11 @@ std::optional<Eigen::Isometry3d> Simulation::MarkerPose(int marker_id) const {
 }
 
 std::optional<int> Simulation::PackageSlot(int index) const {
+  // Resting: let go of by the gripper and (nearly) still, not carried or falling past the slot.
+  if (impl_->attached && *impl_->attached == index) return std::nullopt;
   const BodyState state = PackageState(index);
+  constexpr double kRestingSpeed = 0.05;  // m/s
+  if (state.linear_velocity.norm() > kRestingSpeed) return std::nullopt;
   const Package& package = impl_->world.packages[static_cast<std::size_t>(index)];
   for (const Slot& slot : impl_->world.slots) {
     // The centre sits half the package height above the surface when resting.

@@ -63,6 +63,16 @@ void BehaviourContext::Note(const std::string& what, const std::string& value) c
   notes_->Record(record);
 }
 
+void BehaviourContext::ObserveRelease() {
+  if (!memory_.released_marker || robot_.gripper().State().contact) return;
+  const int marker = *memory_.released_marker;
+  if (memory_.released_at_slot) memory_.placed_markers.insert(marker);
+  Note(note::kPackageLeft, note::kPackagePrefix + std::to_string(marker) +
+                               (memory_.released_at_slot ? " at its slot" : " away from a slot"));
+  memory_.released_marker.reset();
+  memory_.released_at_slot = false;
+}
+
 bool BehaviourContext::HeldFor(const dsl::BehaviourCall& call, bool condition, double seconds,
                                double now) {
   Timer& timer = timers_[&call];
@@ -102,6 +112,7 @@ std::optional<int> BehaviourContext::ClosestVisiblePackage() const {
   for (const world::Package& package : world_.packages) {
     if (memory_.placed_markers.count(package.marker_id) > 0) continue;
     if (memory_.held_marker && *memory_.held_marker == package.marker_id) continue;
+    if (memory_.released_marker && *memory_.released_marker == package.marker_id) continue;
     const auto pose = robot_.MarkerInWorld(package.marker_id);
     // Out of the pick area is out of the workspace (Table 6.4): not a package to pick.
     if (!pose || !world_.InPickArea(pose->translation())) continue;

@@ -47,7 +47,10 @@ struct MissionMemory {
   bool target_acquired = false;        // its marker has been seen since the servo started
   std::optional<int> held_marker;      // package marker held since the grip engaged
   bool carrying = false;               // the switch has reported the package held
-  std::set<int> placed_markers;        // packages released (the robot's belief, not the world's)
+  std::set<int> placed_markers;        // packages released at their slot and seen to leave the
+                                       // gripper (the robot's belief, not the world's)
+  std::optional<int> released_marker;  // released, the switch not yet clear of its plate
+  bool released_at_slot = false;       // that release was at a slot (target_kind kSlot)
   std::vector<Eigen::Vector4d> route;  // follow_route: waypoints x, y, z, yaw (issue 15)
   int route_index = -1;                // the waypoint flown to last (-1: no route)
   Eigen::Vector3d held_plate_offset = Eigen::Vector3d::Zero();  // package centre -> plate, yaw
@@ -71,6 +74,11 @@ class BehaviourContext {
 
   // A kNote trace record "what: value" at the mission clock's time.
   void Note(const std::string& what, const std::string& value) const;
+
+  // A released package counts placed (at a slot) only once the contact switch no longer reports
+  // its plate: called before every behaviour runs, so the robot's belief follows the switch, not
+  // the release command (a magnet that did not let go keeps the package held).
+  void ObserveRelease();
 
   // Whether `condition` has held for `seconds` on consecutive polls of this call (a gap of more
   // than two ticks means the state was left in between: the count starts again).

@@ -55,12 +55,14 @@ const BehaviourDefinition& BehaviourLibrary::Definition(const dsl::BehaviourCall
 void BehaviourLibrary::RunAction(const dsl::BehaviourCall& call,
                                  dsl::EventArguments event_arguments) {
   const BehaviourDefinition& definition = Definition(call);
+  context_.ObserveRelease();
   definition.action(context_, Arguments(definition, call), event_arguments);
 }
 
 bool BehaviourLibrary::EvaluateGuard(const dsl::BehaviourCall& call,
                                      dsl::EventArguments event_arguments) {
   const BehaviourDefinition& definition = Definition(call);
+  context_.ObserveRelease();
   const BehaviourContext& context = context_;  // guards see the context as const
   return definition.guard(context, Arguments(definition, call), event_arguments);
 }
@@ -68,6 +70,7 @@ bool BehaviourLibrary::EvaluateGuard(const dsl::BehaviourCall& call,
 bool BehaviourLibrary::PollInternalAction(const dsl::BehaviourCall& call, double now,
                                           std::vector<dsl::Value>& event_arguments) {
   const BehaviourDefinition& definition = Definition(call);
+  context_.ObserveRelease();
   return definition.internal_action(context_, Arguments(definition, call), call, now,
                                     event_arguments);
 }

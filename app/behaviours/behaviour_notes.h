@@ -14,6 +14,8 @@ inline constexpr char kPokeGrasp[] = "poke_grasp";                      // "plat
 inline constexpr char kGripperEngaged[] = "gripper_engaged";            // "package M" or "contact"
 inline constexpr char kGripperRelease[] = "gripper_release";            // "package M released: .."
 inline constexpr char kObjectDropped[] = "object_dropped";              // "package M"
+inline constexpr char kPackageLeft[] = "package_left";  // "package M at its slot" or "... away
+                                                        // from a slot": released, switch clear
 inline constexpr char kAbortControllers[] = "abort_controllers";
 inline constexpr char kControllerCritical[] = "controller_critical";  // controllers::ToString of
                                                                       // the critical reason

@@ -13,18 +13,44 @@ namespace {
 using Raised = std::vector<dsl::Value>;
 
 void GripperGrip(BehaviourContext& c, const Arguments&, dsl::EventArguments) {
-  c.Note("gripper_grip", std::string(hw::ToString(c.robot().gripper().Grip())));
+  const hw::CommandResult result = c.robot().gripper().Grip();
+  MissionMemory& memory = c.memory();
+  // A package released whose plate the switch still reports (the magnet did not let go) is
+  // held again by a grip: the robot still carries it.
+  if (result == hw::CommandResult::kAccepted && memory.released_marker &&
+      c.robot().gripper().State().contact) {
+    memory.held_marker = memory.released_marker;
+    memory.carrying = true;
+    memory.released_marker.reset();
+    memory.released_at_slot = false;
+    c.robot().SignalPayloadChange();
+    c.Note("gripper_grip",
+           note::kPackagePrefix + std::to_string(*memory.held_marker) +
+               " still on the gripper, held again: " + std::string(hw::ToString(result)));
+    return;
+  }
+  c.Note("gripper_grip", std::string(hw::ToString(result)));
 }
 
+// The release is the robot's belief of a placement only once the switch clears
+// (BehaviourContext::ObserveRelease); a release the gripper refused leaves the package held.
 void GripperRelease(BehaviourContext& c, const Arguments&, dsl::EventArguments) {
   const hw::CommandResult result = c.robot().gripper().Release();
   MissionMemory& memory = c.memory();
+  const std::string outcome(hw::ToString(result));
+  if (memory.held_marker && result != hw::CommandResult::kAccepted) {
+    c.Note(note::kGripperRelease, std::string(note::kRefused) + ": package " +
+                                      std::to_string(*memory.held_marker) +
+                                      " still held: " + outcome);
+    return;
+  }
   if (memory.held_marker) {
-    memory.placed_markers.insert(*memory.held_marker);
-    c.Note(note::kGripperRelease, note::kPackagePrefix + std::to_string(*memory.held_marker) +
-                                      " released: " + std::string(hw::ToString(result)));
+    memory.released_marker = memory.held_marker;
+    memory.released_at_slot = memory.target_kind == ServoTarget::kSlot;
+    c.Note(note::kGripperRelease,
+           note::kPackagePrefix + std::to_string(*memory.held_marker) + " released: " + outcome);
   } else {
-    c.Note(note::kGripperRelease, std::string(hw::ToString(result)));
+    c.Note(note::kGripperRelease, outcome);
   }
   memory.held_marker.reset();
   memory.carrying = false;

@@ -78,6 +78,9 @@ std::string SummaryDifference(const TrialResult& a, const TrialResult& b) {
   if (out.tellp() == 0 && a.picking_tracking != b.picking_tracking) {
     out << "tracking while picking: the metrics differ";
   }
+  if (out.tellp() == 0 && a.faults_injected != b.faults_injected) {
+    out << "injected faults: the rows differ (which took effect, when, and what they did)";
+  }
   return out.str();
 }
 

@@ -506,6 +506,16 @@ CampaignStatistics ComputeStatistics(const TrialDatabase& database, std::int64_t
   CampaignStatistics s;
   s.campaign = database.ReadCampaign(campaign_id);
   s.counts = database.Counts(campaign_id);
+  // A database edited by hand (its schema is documented for queries) can hold more pick rows
+  // than packages, or more successes than trials: refuse it rather than compute a rate above 1.
+  if (s.counts.packages_picked > s.counts.packages_total || s.counts.successes > s.counts.trials) {
+    throw TrialDatabaseError(TrialDatabaseError::Kind::kSqlite,
+                             "campaign " + std::to_string(campaign_id) +
+                                 " is inconsistent: " + std::to_string(s.counts.packages_picked) +
+                                 " packages picked of " + std::to_string(s.counts.packages_total) +
+                                 ", " + std::to_string(s.counts.successes) + " successes of " +
+                                 std::to_string(s.counts.trials) + " trials");
+  }
   if (s.counts.packages_total > 0) {
     s.pick_success_rate = static_cast<double>(s.counts.packages_picked) / s.counts.packages_total;
     s.pick_success_wilson = WilsonInterval(s.counts.packages_picked, s.counts.packages_total);

@@ -46,6 +46,7 @@ DiagnosisInputs ObserveDiagnosis(const std::vector<dsl::TraceRecord>& trace,
   inputs.picks = packages.picks;
   inputs.health = health.observations();
   inputs.plate_contacts = plate.contacts();
+  inputs.plate_contacts_observed = true;
   for (int i = 0; i < simulation.package_count(); ++i) {
     const world::Package& package = world.packages[static_cast<std::size_t>(i)];
     const std::optional<int> slot = simulation.PackageSlot(i);

@@ -24,6 +24,10 @@ struct Evidence {
   }
 };
 
+// A plate the world keeps against the face this long after the switch reported a drop was not
+// dropped, s.
+constexpr double kStillHeldAfterDrop = 0.5;
+
 std::string At(double t) { return " at " + std::to_string(t) + " s"; }
 
 std::string Held(bool holding) {
@@ -88,19 +92,34 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
               record.time, fm::kMotionCaptureLost,
               note::kMocapLost + At(record.time) + ", " + Held(holding) + ": " + record.detail);
         } else if (note == note::kObjectDropped) {
-          // A drop the mission recovered from (the package was picked again and rests in its
-          // slot) is not what failed the trial.
-          if (!RestsInItsSlot(inputs, record.detail)) {
+          // The switch stopped reporting a plate that the world kept against the gripper face
+          // for another half second or more: the switch failed, the magnet held.
+          const PlateContact* still = ContactWithin(inputs, record.time, record.time);
+          if (inputs.plate_contacts_observed && still != nullptr &&
+              still->end >= record.time + kStillHeldAfterDrop) {
+            first.Offer(record.time, fm::kGripperSwitchFailed,
+                        note::kObjectDropped + At(record.time) + ": " + record.detail +
+                            ", though the plate lay against the gripper face until " +
+                            std::to_string(still->end) + " s");
+          } else if (!RestsInItsSlot(inputs, record.detail)) {
+            // A drop the mission recovered from (the package was picked again and rests in its
+            // slot) is not what failed the trial.
             first.Offer(record.time, fm::kGripperFailedToHold,
                         note::kObjectDropped + At(record.time) + ": " + record.detail);
           }
           holding = false;
         } else if (note == note::kGripperEngaged) {
+          if (inputs.plate_contacts_observed &&
+              ContactWithin(inputs, record.time - kSwitchLag, record.time) == nullptr) {
+            first.Offer(record.time, fm::kGripperSwitchFailed,
+                        note::kGripperEngaged + At(record.time) + ": " + record.detail +
+                            ", though no plate lay against the gripper face then");
+          }
           holding = true;
           engaged_in_cycle = true;
           attempts = 0;
         } else if (note == note::kGripperRelease) {
-          holding = false;
+          if (record.detail.rfind(note::kRefused, 0) != 0) holding = false;
         } else if (note == note::kVisualServoPrePick) {
           engaged_in_cycle = false;
           grasping = false;
@@ -146,7 +165,8 @@ std::optional<Diagnosis> DiagnoseFailure(const DiagnosisInputs& inputs) {
       if (record.time > health.time) break;
       if (record.kind != dsl::TraceRecord::Kind::kNote) continue;
       if (record.event == note::kGripperEngaged) held = true;
-      if (record.event == note::kGripperRelease || record.event == note::kObjectDropped) {
+      if ((record.event == note::kGripperRelease && record.detail.rfind(note::kRefused, 0) != 0) ||
+          record.event == note::kObjectDropped) {
         held = false;
       }
     }

@@ -63,12 +63,19 @@ struct PlateContact {
   int marker = -1;     // the package's marker when the world names it, else -1
 };
 
+// How long after the world's plate contact ended a gripper_engaged note may still be its report
+// (the note is written on the tick after the switch's last sample), s.
+inline constexpr double kSwitchLag = 0.1;
+
 struct DiagnosisInputs {
   const std::vector<dsl::TraceRecord>* trace = nullptr;
   std::vector<PickRecord> picks;
   std::vector<PackageRest> packages;
   std::vector<HealthObservation> health;
   std::vector<PlateContact> plate_contacts;  // in time order, not overlapping
+  // Whether plate_contacts were observed (a simulated trial): then the switch's reports are
+  // checked against them.
+  bool plate_contacts_observed = false;
 };
 
 struct Diagnosis {

@@ -1,5 +1,6 @@
 #include "app/trials/pick_observer.h"
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -34,7 +35,8 @@ std::string DestinationSlotName(const world::WorldDescription& world, int marker
 }  // namespace
 
 std::vector<PickRecord> PicksFromTrace(const std::vector<dsl::TraceRecord>& trace,
-                                       const world::WorldDescription& world) {
+                                       const world::WorldDescription& world,
+                                       const std::function<bool(double, int)>& held_physically) {
   std::vector<PickRecord> picks;
   int open = -1;  // the cycle in progress
   double cycle_start = 0.0;
@@ -65,14 +67,16 @@ std::vector<PickRecord> PicksFromTrace(const std::vector<dsl::TraceRecord>& trac
         cycle_start = record.time;
       }
     } else if (what == note::kPokeGrasp) {
-      if (detail != note::kNoPackageSelected && open >= 0) ++picks[open].attempts;
+      // A poke that refused (no package selected, its marker not in view) moved nothing.
+      if (detail.rfind(note::kRefused, 0) != 0 && open >= 0) ++picks[open].attempts;
     } else if (what == note::kGripperEngaged) {
       const auto marker = LeadingId(detail, note::kPackagePrefix);
-      if (marker && !held) {
+      if (marker && !held && held_physically(record.time, *marker)) {
         held = marker;
         if (open >= 0) picks[open].pick_time = record.time - cycle_start;
       }
     } else if (what == note::kGripperRelease) {
+      if (detail.rfind(note::kRefused, 0) == 0) continue;  // the gripper kept the package
       if (held && open >= 0) picks[open].place_time = record.time - cycle_start;
       held.reset();
       open = -1;
@@ -108,10 +112,18 @@ std::vector<TimeInterval> PickingIntervals(const std::vector<dsl::TraceRecord>& 
 
 PackageTally ObservePackages(const std::vector<dsl::TraceRecord>& trace,
                              const world::WorldDescription& world,
-                             const world::Simulation& simulation) {
+                             const world::Simulation& simulation,
+                             const std::vector<PlateContact>& contacts) {
   PackageTally tally;
   tally.total = static_cast<int>(world.packages.size());
-  tally.picks = PicksFromTrace(trace, world);
+  // The switch's word that a package is held counts only where the world had a plate against
+  // the gripper face then (a switch stuck closed reports a plate that is not there).
+  tally.picks = PicksFromTrace(trace, world, [&contacts](double time, int) {
+    for (const PlateContact& contact : contacts) {
+      if (contact.end >= time - kSwitchLag && contact.start <= time) return true;
+    }
+    return false;
+  });
   std::vector<bool> in_slot(world.packages.size(), false);
   for (int i = 0; i < simulation.package_count(); ++i) {
     const auto slot = simulation.PackageSlot(i);

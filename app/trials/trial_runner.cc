@@ -140,7 +140,7 @@ TrialResult RunTrial(const TrialSetup& setup, std::uint64_t seed) {
   }
   // The observers: package bookkeeping from the trace and the world, then the verdict.
   const PackageTally packages =
-      ObservePackages(trace.records(), setup.world, hardware.simulation());
+      ObservePackages(trace.records(), setup.world, hardware.simulation(), plate.contacts());
   RecordPackages(packages, &result);
   // The verdict: the mission's declared outcome, its `success when` conditions over the world
   // (ObservedGuard) and the behaviours, then the diagnosed cause of a failure it cannot name.

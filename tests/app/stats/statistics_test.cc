@@ -143,6 +143,24 @@ TEST(Statistics, ViewsGiveTheSameAnswersToSqlUsers) {
             "4|0.025\n");
 }
 
+// A database edited by hand with more picked packages than packages (campaign 2: two packages,
+// now three pick rows held) is refused with an error naming the campaign, not an abort.
+TEST(Statistics, MorePicksThanPackagesIsAnInconsistentDatabaseError) {
+  const KnownDatabase known("inconsistent");
+  ASSERT_EQ(
+      Sql(known.path(), "INSERT INTO picks VALUES (2, 1, 1, 5, 'shelf_a', 1, 12.0, NULL, 0);"), "");
+  const TrialDatabase database = known.Open();
+  EXPECT_NO_THROW(ComputeStatistics(database, 1));
+  try {
+    ComputeStatistics(database, 2);
+    FAIL() << "an inconsistent campaign was accepted";
+  } catch (const TrialDatabaseError& error) {
+    EXPECT_NE(std::string(error.what()).find("campaign 2 is inconsistent: 3 packages picked of 2"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 TEST(Statistics, BootstrapIntervalIsDeterministicAndExactForTwoPoints) {
   // Resampling {0, 1} gives means 0, 0.5, 1 with probability 1/4, 1/2, 1/4: the 2.5 % and
   // 97.5 % quantiles of 2000 resamples are exactly 0 and 1.

@@ -223,5 +223,59 @@ TEST(FailureDiagnosisTest, GraspRetriesSpentWithoutTouchingThePlateAreAMissedGra
                {}, {}, {}, {{8.5, 30.0, 11}}));
 }
 
+// Where the world's plate contacts were observed, the switch's reports are checked against them
+// (audit finding: a switch stuck closed made a package "held" and then "misplaced").
+std::optional<Diagnosis> DiagnoseObserved(const std::vector<dsl::TraceRecord>& trace,
+                                          std::vector<PlateContact> plate_contacts) {
+  DiagnosisInputs inputs;
+  inputs.trace = &trace;
+  inputs.plate_contacts = std::move(plate_contacts);
+  inputs.plate_contacts_observed = true;
+  return DiagnoseFailure(inputs);
+}
+
+TEST(FailureDiagnosisTest, AnEngagedSwitchWithNoPlateAgainstTheFaceIsASwitchFailure) {
+  const std::vector<dsl::TraceRecord> trace = {Note(5.0, "visual_servo_pre_pick", "marker 11"),
+                                               Note(8.0, "poke_grasp", "plate"),
+                                               Note(8.5, "gripper_engaged", "package 11")};
+  const auto stuck = DiagnoseObserved(trace, {});
+  ASSERT_TRUE(stuck);
+  EXPECT_EQ(stuck->failure_mode, failure_mode::kGripperSwitchFailed);
+  EXPECT_NE(stuck->evidence.find("no plate lay against the gripper face"), std::string::npos)
+      << stuck->evidence;
+  // The same note while the world has the plate against the face is no evidence of anything.
+  EXPECT_FALSE(DiagnoseObserved(trace, {{8.0, 30.0, 11}}));
+  // A contact that ended just before the note (the switch's sample lags a tick) backs it too.
+  EXPECT_FALSE(DiagnoseObserved(trace, {{7.9, 8.45, 11}}));
+  // Unobserved contacts (hand-built inputs, as on hardware) check nothing.
+  EXPECT_FALSE(Diagnose(trace));
+}
+
+TEST(FailureDiagnosisTest, ADropTheWorldDidNotSeeIsASwitchFailureNotALostPackage) {
+  const std::vector<dsl::TraceRecord> trace = {Note(10.0, "gripper_engaged", "package 11"),
+                                               Note(14.0, "object_dropped", "package 11")};
+  // The plate stayed against the face for 20 s after the switch reported the drop.
+  const auto stuck_open = DiagnoseObserved(trace, {{9.5, 34.0, 11}});
+  ASSERT_TRUE(stuck_open);
+  EXPECT_EQ(stuck_open->failure_mode, failure_mode::kGripperSwitchFailed);
+  // The plate left the face with the report: the magnet let go.
+  const auto dropped = DiagnoseObserved(trace, {{9.5, 14.0, 11}});
+  ASSERT_TRUE(dropped);
+  EXPECT_EQ(dropped->failure_mode, failure_mode::kGripperFailedToHold);
+}
+
+TEST(FailureDiagnosisTest, AReleaseTheGripperRefusedLeavesThePackageHeld) {
+  // Motion capture lost after a refused release: the package was still held.
+  const std::vector<dsl::TraceRecord> trace = {
+      Note(10.0, "gripper_engaged", "package 11"),
+      Note(20.0, "gripper_release", "refused: package 11 still held: not_responding"),
+      Note(21.0, "mocap_lost", "no pose for 0.5 s")};
+  const auto lost = Diagnose(trace);
+  ASSERT_TRUE(lost);
+  EXPECT_EQ(lost->failure_mode, failure_mode::kMotionCaptureLost);
+  EXPECT_NE(lost->evidence.find("with a package reported held"), std::string::npos)
+      << lost->evidence;
+}
+
 }  // namespace
 }  // namespace sortie::app

@@ -59,5 +59,33 @@ TEST(PickingIntervals, ATraceWithoutAnAcceptedServoHasNoPickingPhase) {
   EXPECT_TRUE(PickingIntervals({}).empty());
 }
 
+// The pick cycles (PicksFromTrace): attempts count only pokes that moved, a refused release
+// places nothing, and a gripper_engaged the world does not back (held_physically) is no pick.
+TEST(PicksFromTrace, RefusedPokesAndReleasesAreNotAttemptsOrPlacements) {
+  world::WorldDescription world;
+  world::Package package;
+  package.marker_id = 11;
+  world.packages.push_back(package);
+  const std::vector<dsl::TraceRecord> trace = {
+      Note(5.0, "visual_servo_pre_pick", "marker 11 effector (1, 2, 0.8)"),
+      Note(8.0, "poke_grasp", "refused: marker 11 not in view"),
+      Note(9.0, "poke_grasp", "plate (1, 2, 0.8)"),
+      Note(12.0, "gripper_engaged", "package 11"),
+      Note(30.0, "gripper_release", "refused: package 11 still held: not_responding"),
+      Note(31.0, "gripper_release", "package 11 released: accepted")};
+  const std::vector<PickRecord> picks = PicksFromTrace(trace, world);
+  ASSERT_EQ(picks.size(), 1u);
+  EXPECT_EQ(picks[0].attempts, 1);
+  EXPECT_EQ(picks[0].pick_time, std::optional<double>(7.0));
+  EXPECT_EQ(picks[0].place_time, std::optional<double>(26.0));  // the accepted release
+
+  // A switch that reported a plate the world never had against the face: no pick, no place.
+  const std::vector<PickRecord> unbacked =
+      PicksFromTrace(trace, world, [](double, int) { return false; });
+  ASSERT_EQ(unbacked.size(), 1u);
+  EXPECT_FALSE(unbacked[0].pick_time);
+  EXPECT_FALSE(unbacked[0].place_time);
+}
+
 }  // namespace
 }  // namespace sortie::app

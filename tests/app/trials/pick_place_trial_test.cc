@@ -364,6 +364,23 @@ TEST(PickPlaceTrial, GripperSwitchFailingForGoodEndsSafely) {
       << Faults(result);
 }
 
+// A switch stuck closed reports a plate from the start: the mission believes each package held
+// half a second into its pick and carries nothing to the shelf. The world had no plate against
+// the face, so the diagnosis names the switch (it was "object_misplaced": the package "released"
+// in a slot yet resting on the table), and no pick counts.
+TEST(PickPlaceTrial, ASwitchStuckClosedIsDiagnosedFromTheMissingPlateAndPicksNothing) {
+  auto loaded = LoadWithScenario(
+      "[faults.gripper_switch_fails_to_detect]\nmode = \"stuck_closed\"\nwindow = [0.0, 1000.0]\n");
+  ASSERT_TRUE(loaded);
+  const TrialResult result = RunTrial(loaded->setup, kPickSeed);
+  ASSERT_EQ(result.outcome, TrialOutcome::kFailure) << Faults(result);
+  EXPECT_EQ(result.failure_mode, failure_mode::kGripperSwitchFailed) << result.failure_detail;
+  EXPECT_NE(result.failure_detail.find("no plate lay against the gripper face"), std::string::npos)
+      << result.failure_detail;
+  EXPECT_EQ(result.packages_placed, 0);
+  for (const PickRecord& pick : result.picks) EXPECT_FALSE(pick.pick_time) << pick.object_marker;
+}
+
 // When the first Pick state of a fault-free trial of seed `seed` starts (s), or -1.
 double FirstPickStart(std::uint64_t seed) {
   auto probe = Load();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `sortie replay` on the real binary and database (issue 21): 20 seeded trials — both engines,
 # both trackers, with and without faults — each replayed from the database alone, bit for bit
-# identical; samples on or off do not change a trial; an imported mission file edited in the
+# identical; samples on or off do not change a trial; an edited fault record and an imported mission file edited in the
 # database is reported as a mismatch (exit 1); a version-1 database says what it lacks (exit 2).
 # Usage: replay_test.sh SORTIE_BINARY SOURCE_DIR
 set -euo pipefail
@@ -56,6 +56,18 @@ dump() { sqlite3 "$1" "SELECT sequence, sim_time, kind, from_state, event, to_st
 [ "$(dump "$dir/off.db" 1 0)" = "$(dump "$db" 3 0)" ] || fail "--samples off changed the trace"
 [ "$(sqlite3 "$dir/off.db" "SELECT count(*) FROM trial_samples")" -eq 0 ] ||
   fail "--samples off stored samples"
+
+# A stored fault record edited (its start moved by a second): the replay is not identical.
+faulted=$(sqlite3 "$db" "SELECT min(trial_index) FROM injected_faults WHERE campaign_id = 1")
+[ -n "$faulted" ] || fail "campaign 1 (thesis mix, seeds 100-104) injected no fault"
+sqlite3 "$db" "UPDATE injected_faults SET start_time = start_time + 1
+               WHERE campaign_id = 1 AND trial_index = $faulted"
+status=0
+"$sortie" replay "$db" "$faulted" --campaign 1 > "$dir/faults.out" 2>&1 || status=$?
+cat "$dir/faults.out"
+[ "$status" -ne 0 ] || fail "the edited fault record replayed with exit 0"
+grep -q "injected faults: the rows differ" "$dir/faults.out" ||
+  fail "the edited fault record was not reported"
 
 # An imported mission file edited in the database: replay reports it and does not say identical.
 sqlite3 "$db" "UPDATE campaign_files SET content = CAST(replace(CAST(content AS TEXT),

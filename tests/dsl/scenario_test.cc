@@ -140,6 +140,53 @@ TEST(ScenarioFile, AnActionCountIsAWholeNumberAndTheActionOneTheMissionRuns) {
             "action)");
 }
 
+// `guard NAME = ...` and `internal NAME = ...` script behaviours by name; a name the mission never
+// evaluates as a guard or polls as an internal action used to be accepted and silently do
+// nothing, so a misspelt `guard batery_above = fail` left the guard passing.
+TEST(ScenarioFile, AScriptedGuardOrInternalActionIsOneTheMissionHas) {
+  const ScenarioRun run = RunText(
+      "mission m\n"
+      "guard battery_above = fail\n"  // a row's guard
+      "guard goal_valid = pass\n"     // the second call of a row's guard
+      "guard batery_above = fail\n"   // misspelt
+      "guard landed = pass\n"         // an internal action, not a guard
+      "internal landed = once\n"      // a state's `while landed`
+      "internal landd = fire\n"       // misspelt
+      "internal goal_valid = fire\n"  // a guard, not an internal action
+      "internal takeoff = once\n",    // a row action
+      testing::UavBasicModel());
+  ASSERT_EQ(run.errors.size(), 5u);
+  EXPECT_EQ(run.errors[0],
+            "t.scenario:4: unknown guard 'batery_above' (mission uav_basic guards no row with it)");
+  EXPECT_EQ(run.errors[1],
+            "t.scenario:5: unknown guard 'landed' (mission uav_basic guards no row with it)");
+  EXPECT_EQ(run.errors[2],
+            "t.scenario:7: unknown internal action 'landd' (mission uav_basic has no 'while "
+            "landd => EVENT')");
+  EXPECT_NE(run.errors[3].find("t.scenario:8: unknown internal action 'goal_valid'"),
+            std::string::npos);
+  EXPECT_NE(run.errors[4].find("t.scenario:9: unknown internal action 'takeoff'"),
+            std::string::npos);
+  EXPECT_EQ(run.failed(), 5);
+
+  const ScenarioRun ok = RunText(
+      "mission m\nguard battery_above = fail\ninternal battery_low = once\nexpect state "
+      "Landed\n",
+      testing::UavBasicModel());
+  EXPECT_TRUE(ok.errors.empty()) << ok.errors.front();
+  EXPECT_EQ(ok.passed(), 1);
+}
+
+TEST(ScenarioFile, ANonFiniteEventArgumentIsASyntaxErrorWithItsLine) {
+  std::string error;
+  EXPECT_FALSE(ParseScenario("mission m\npost Takeoff\npost PositionYaw(x: 1e999 m)\n",
+                             "t.scenario", &error));
+  EXPECT_EQ(error, "t.scenario:3: number '1e999 m' is out of range (not a finite number)");
+  EXPECT_FALSE(ParseScenario("mission m\ninternal altitude_above = fire (height: -1e999)\n",
+                             "t.scenario", &error));
+  EXPECT_EQ(error, "t.scenario:2: number '-1e999' is out of range (not a finite number)");
+}
+
 TEST(ScenarioFile, JunitReportNamesEveryScenarioAndItsFailures) {
   std::string error;
   const auto file = ParseScenarioFile(kManyScenarios, "many.scenario", &error);

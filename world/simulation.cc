@@ -398,10 +398,8 @@ struct Simulation::Impl {
   // Whether this step may be flown analytically (SimulationConfig::free_flight).
   bool FreeFlightAllowed() const {
     if (!config.free_flight) return false;
-    // A carry under a magnet stays on Bullet: its pull-off reads the grip constraint's share of
-    // the package's load, which the analytic step (the whole wrench) does not reproduce; flown
-    // analytically, the default campaign's pull-offs rose from 3 to 19 in 101 trials.
-    if (attached && HoldingForce()) return false;
+    // A carry under a magnet flies too: the magnet's demand is the wrench the gripper applies to
+    // the package in both engines (CheckMagnet; tests/world/magnet_load_test.cc).
     for (std::size_t i = 0; i < packages.size(); ++i) {
       if (attached && *attached == static_cast<int>(i)) continue;
       if (packages[i]->isActive()) return false;
@@ -625,6 +623,16 @@ struct Simulation::Impl {
     grip_feedback = btJointFeedback{};
     grip->setJointFeedback(&grip_feedback);
     dynamics->addConstraint(grip.get(), true);
+    // The constraint disables the pair's collision, but a manifold the pair already had (the
+    // plate touching the gripper face before the grasp) stays in the pair cache: never refreshed
+    // again, still solved every step, a phantom contact at its last world point that fights the
+    // constraint for the package's load (measured: a 0.26 N push 0.5 m away from the carried
+    // package, the constraint's share of the demand 13.6 N for a 6.5 N load). Drop it.
+    btOverlappingPairCache& pairs = *broadphase->getOverlappingPairCache();
+    if (btBroadphasePair* pair =
+            pairs.findPair(forearm->getBroadphaseHandle(), package.getBroadphaseHandle())) {
+      pairs.cleanOverlappingPair(*pair, dispatcher.get());
+    }
     package.setActivationState(DISABLE_DEACTIVATION);
     attached = index;
   }
@@ -794,7 +802,13 @@ struct Simulation::Impl {
     return applied_thrust;
   }
 
-  // With a holding force, the plate comes off when the constraint's load exceeds it.
+  // With a holding force, the plate comes off when the magnet's demand (world/plant.h,
+  // MagnetConfig) exceeds it. The demand is computed from the whole wrench the gripper applies to
+  // the package. In Bullet that is the grip constraint's feedback alone: the constraint disables
+  // the forearm-package pair's collision and Attach drops the pair's manifold, so no face contact
+  // shares the load (MagnetLoadTest.*); contacts of the body or the upper arm with the package do
+  // not pass through the magnet. Analytically it is the payload's Newton-Euler wrench
+  // (FreeFlightStepResult::payload_force/torque), written into grip_feedback by FreeFlightStep.
   void CheckMagnet() {
     magnet.pulled_off = false;
     const std::optional<double> holding = HoldingForce();

@@ -385,15 +385,12 @@ TEST(FreeFlightTest, BetweenOctomapCellsTheRobotFliesAnalyticallyAndBesideThemBu
   EXPECT_EQ(sim.free_flight_steps(), before);
 }
 
-// A carried package under a magnet: Bullet keeps a contact between the plate and the gripper
-// face beside the fixed constraint, so the magnet's load (world/plant.h) is the constraint's share
-// of the package's wrench, the face contact carrying the rest (a statically indeterminate split
-// the solver's iterations decide). The analytic step has only the whole wrench (measured with this
-// carry when both flew it: steady hover 6.2 N from free flight against 3.4 N from Bullet's
-// constraint, a sideways start 15 N against 57 N; flown analytically, the default campaign's
-// pull-offs rose from 3 to 19 of 101 trials). So a carry with a holding force stays on Bullet and
-// the pull-offs stay the plant model's (docs/performance.md).
-TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
+// A carried package under a magnet is flown analytically like the robot alone once no contact
+// can occur: the magnet's demand is the wrench the gripper applies to the package in both engines
+// (MagnetLoadTest.*, tests/world/magnet_load_test.cc). Until the third session it stayed on
+// Bullet: a stale face contact beside the grip constraint took a share of the load that the
+// analytic step could not reproduce (docs/performance.md).
+TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownAnalytically) {
   const WorldDescription world = IdealWarehouse();
   Simulation sim(world, FreeFlight(), 0.0, 0.0);
   HoldController hold;
@@ -413,7 +410,8 @@ TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
   ASSERT_EQ(sim.Gripper().attached_package, 0);
   EXPECT_GT(sim.Magnet().demand, 1.0);
   EXPECT_FALSE(sim.Crash().crashed);
-  EXPECT_EQ(sim.free_flight_steps(), flying);
+  // The 1.3 s after the grasp (the hold, the 0.5 m climb): all but the grasp's steps analytic.
+  EXPECT_GT(sim.free_flight_steps() - flying, 1200);
 }
 
 }  // namespace

@@ -398,8 +398,10 @@ struct Simulation::Impl {
   // Whether this step may be flown analytically (SimulationConfig::free_flight).
   bool FreeFlightAllowed() const {
     if (!config.free_flight) return false;
-    // A carry under a magnet flies too: the magnet's demand is the wrench the gripper applies to
-    // the package in both engines (CheckMagnet; tests/world/magnet_load_test.cc).
+    // A carry under a magnet stays on Bullet unless free_flight_carries: the demand is the same
+    // wrench in both engines (CheckMagnet), but the handover into free flight turns Bullet's joint
+    // lag into a one-step impulse on the package (SimulationConfig::free_flight_carries).
+    if (attached && HoldingForce() && !config.free_flight_carries) return false;
     for (std::size_t i = 0; i < packages.size(); ++i) {
       if (attached && *attached == static_cast<int>(i)) continue;
       if (packages[i]->isActive()) return false;

@@ -55,6 +55,13 @@ struct SimulationConfig {
   // physics_accuracy_test.cc) and ~1.5x faster a trial (docs/performance.md).
   bool free_flight = true;
   double free_flight_margin = 0.05;  // m
+  // Whether a carry under a magnet (a package attached, a holding force set) may be flown
+  // analytically too. Off: the magnet's demand is the same physical wrench in both engines
+  // (tests/world/magnet_load_test.cc), but Bullet's 20 iterations leave the arm's joints lagging
+  // their servo rates by 0.03-0.06 rad/s in a carry, and the analytic step removes that lag in its
+  // first step as an impulse on the package: the demand jumps at the handover (measured 10.7 to
+  // 24.1 N, a pull-off) and a 30-trial campaign's pull-offs rose from 0 to 4 (docs/performance.md).
+  bool free_flight_carries = false;
 };
 
 struct BodyState {

@@ -385,14 +385,16 @@ TEST(FreeFlightTest, BetweenOctomapCellsTheRobotFliesAnalyticallyAndBesideThemBu
   EXPECT_EQ(sim.free_flight_steps(), before);
 }
 
-// A carried package under a magnet is flown analytically like the robot alone once no contact
-// can occur: the magnet's demand is the wrench the gripper applies to the package in both engines
-// (MagnetLoadTest.*, tests/world/magnet_load_test.cc). Until the third session it stayed on
-// Bullet: a stale face contact beside the grip constraint took a share of the load that the
-// analytic step could not reproduce (docs/performance.md).
-TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownAnalytically) {
+// A carried package under a magnet is flown by Bullet by default, analytically with
+// SimulationConfig::free_flight_carries. The magnet's demand is the same wrench in both engines
+// (MagnetLoadTest.*, tests/world/magnet_load_test.cc; until the third session Bullet's was a stale
+// face contact's share of it), but the handover into free flight turns Bullet's joint lag behind
+// the servo rates into a one-step impulse on the package (docs/performance.md, third session).
+void CarryAgainstTheGripperFace(bool free_flight_carries) {
   const WorldDescription world = IdealWarehouse();
-  Simulation sim(world, FreeFlight(), 0.0, 0.0);
+  SimulationConfig config = FreeFlight();
+  config.free_flight_carries = free_flight_carries;
+  Simulation sim(world, config, 0.0, 0.0);
   HoldController hold;
   hold.FlyTo(sim, {-1.0, 0.0, 1.2}, 0.8, 2.5);  // Bullet near the floor, then flying
   const std::int64_t flying = sim.free_flight_steps();
@@ -410,8 +412,20 @@ TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownAnalytically) {
   ASSERT_EQ(sim.Gripper().attached_package, 0);
   EXPECT_GT(sim.Magnet().demand, 1.0);
   EXPECT_FALSE(sim.Crash().crashed);
-  // The 1.3 s after the grasp (the hold, the 0.5 m climb): all but the grasp's steps analytic.
-  EXPECT_GT(sim.free_flight_steps() - flying, 1200);
+  if (free_flight_carries) {
+    // The 1.3 s after the grasp (the hold, the 0.5 m climb): all but the grasp's steps analytic.
+    EXPECT_GT(sim.free_flight_steps() - flying, 1200);
+  } else {
+    EXPECT_EQ(sim.free_flight_steps(), flying);
+  }
+}
+
+TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
+  CarryAgainstTheGripperFace(/*free_flight_carries=*/false);
+}
+
+TEST(FreeFlightTest, WithFreeFlightCarriesTheCarryIsFlownAnalytically) {
+  CarryAgainstTheGripperFace(/*free_flight_carries=*/true);
 }
 
 }  // namespace

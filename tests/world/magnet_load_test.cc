@@ -72,6 +72,7 @@ struct Carry {
     world.start_pose = MakePose(grasp);
     SimulationConfig config;
     config.free_flight = free_flight;
+    config.free_flight_carries = free_flight;
     if (solver_iterations > 0) config.solver_iterations = solver_iterations;
     sim = std::make_unique<Simulation>(world, config, 0.0, 0.0);
     hold.Hold(*sim, grasp, 0.3);

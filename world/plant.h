@@ -61,9 +61,15 @@ struct DownwashConfig {
 };
 
 // The magnet of the gripper (§6.5.3.2): it holds the mating plate with a finite force. Each step
-// the gripper constraint's force and moment on the package are read back and the plate comes off
-// when the pull along the plate normal plus the prying moment over half the plate edge plus the
-// shear over the friction coefficient exceed the holding force. Four 10 × 3 mm N42 disc pairs
+// the whole wrench the gripper applies to the carried package (force F, moment M about the plate
+// centre) is read back: the plate's face carries compression, the magnet resists the rest, and
+// the plate comes off when its demand, the pull max(0, F·n) along the plate normal n plus the
+// prying moment |M − (M·n) n| over half the plate edge plus the shear |F − (F·n) n| over the
+// friction coefficient, exceeds the holding force. Both engines compute that wrench: Bullet as
+// the grip constraint's feedback (no face contact beside it: the forearm-package pair does not
+// collide while attached, and the attach drops the pair's contact manifold), analytic free flight
+// as the package's Newton-Euler wrench m(a − g), I ω̇ + ω × I ω; in a steady hover it is the
+// package's weight and its moment (tests/world/magnet_load_test.cc). Four 10 × 3 mm N42 disc pairs
 // of alternating polarity, ≈ 8 N each at contact (K&J Magnetics D62 data, magnet to magnet),
 // derated to 24 N for the gap of the plate's cover: an assumption, the thesis gives no figure.
 struct MagnetConfig {

@@ -385,17 +385,16 @@ TEST(FreeFlightTest, BetweenOctomapCellsTheRobotFliesAnalyticallyAndBesideThemBu
   EXPECT_EQ(sim.free_flight_steps(), before);
 }
 
-// A carried package under a magnet: Bullet keeps a contact between the plate and the gripper
-// face beside the fixed constraint, so the magnet's load (world/plant.h) is the constraint's share
-// of the package's wrench, the face contact carrying the rest (a statically indeterminate split
-// the solver's iterations decide). The analytic step has only the whole wrench (measured with this
-// carry when both flew it: steady hover 6.2 N from free flight against 3.4 N from Bullet's
-// constraint, a sideways start 15 N against 57 N; flown analytically, the default campaign's
-// pull-offs rose from 3 to 19 of 101 trials). So a carry with a holding force stays on Bullet and
-// the pull-offs stay the plant model's (docs/performance.md).
-TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
+// A carried package under a magnet is flown by Bullet by default, analytically with
+// SimulationConfig::free_flight_carries. The magnet's demand is the same wrench in both engines
+// (MagnetLoadTest.*, tests/world/magnet_load_test.cc; until the third session Bullet's was a stale
+// face contact's share of it), but the handover into free flight turns Bullet's joint lag behind
+// the servo rates into a one-step impulse on the package (docs/performance.md, third session).
+void CarryAgainstTheGripperFace(bool free_flight_carries) {
   const WorldDescription world = IdealWarehouse();
-  Simulation sim(world, FreeFlight(), 0.0, 0.0);
+  SimulationConfig config = FreeFlight();
+  config.free_flight_carries = free_flight_carries;
+  Simulation sim(world, config, 0.0, 0.0);
   HoldController hold;
   hold.FlyTo(sim, {-1.0, 0.0, 1.2}, 0.8, 2.5);  // Bullet near the floor, then flying
   const std::int64_t flying = sim.free_flight_steps();
@@ -413,7 +412,20 @@ TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
   ASSERT_EQ(sim.Gripper().attached_package, 0);
   EXPECT_GT(sim.Magnet().demand, 1.0);
   EXPECT_FALSE(sim.Crash().crashed);
-  EXPECT_EQ(sim.free_flight_steps(), flying);
+  if (free_flight_carries) {
+    // The 1.3 s after the grasp (the hold, the 0.5 m climb): all but the grasp's steps analytic.
+    EXPECT_GT(sim.free_flight_steps() - flying, 1200);
+  } else {
+    EXPECT_EQ(sim.free_flight_steps(), flying);
+  }
+}
+
+TEST(FreeFlightTest, ACarriedPackageAgainstTheGripperFaceIsFlownByBullet) {
+  CarryAgainstTheGripperFace(/*free_flight_carries=*/false);
+}
+
+TEST(FreeFlightTest, WithFreeFlightCarriesTheCarryIsFlownAnalytically) {
+  CarryAgainstTheGripperFace(/*free_flight_carries=*/true);
 }
 
 }  // namespace

@@ -209,7 +209,8 @@ class Simulation {
   void ApplyPackageImpulse(int index, const Eigen::Vector3d& impulse_world);
   // World pose of a marker (package markers follow their package), nullopt if unknown.
   std::optional<Eigen::Isometry3d> MarkerPose(int marker_id) const;
-  // The slot whose footprint the package's centre lies over, resting within 5 cm of its surface.
+  // The slot whose footprint the package's centre lies over, resting within 5 cm of its surface:
+  // not attached to the gripper and slower than 5 cm/s (not carried, nor falling past the slot).
   std::optional<int> PackageSlot(int index) const;
 
   // Ray casts: the first body hit between from and to, ignoring the quadrotor body (the camera

@@ -9,8 +9,11 @@
 //                (BM_WarehouseStep's script).
 //   Packages:    the same with the world's four packages resting on the table (Bullet lets them
 //                sleep after 2 s, as in a trial; MuJoCo 2.2 has no sleeping).
+// The Bullet benchmarks step Bullet every step (free flight off); BM_FreeFlight* are the same
+// scenes under sortie's default, the analytic free flight (their analytic_fraction counter).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "tests/peer/mujoco/mujoco_scene.h"
@@ -30,9 +33,14 @@ world::WorldDescription Warehouse(bool packages) {
   return world;
 }
 
-void BulletStep(benchmark::State& state, bool packages) {
+// `free_flight`: false, Bullet steps every step (the engine compared with MuJoCo); true, the
+// default SimulationConfig, whose analytic free flight (world/free_flight.h) flies the steps in
+// which no contact can occur (all of them here once the packages sleep).
+void BulletStep(benchmark::State& state, bool packages, bool free_flight = false) {
   const world::WorldDescription world = Warehouse(packages);
-  world::Simulation sim(world, {}, 0.3, 0.2);
+  world::SimulationConfig config;
+  config.free_flight = free_flight;
+  world::Simulation sim(world, config, 0.3, 0.2);
   const double weight = sim.RobotMass() * world.gravity;
   int step = 0;
   for (auto _ : state) {
@@ -46,6 +54,8 @@ void BulletStep(benchmark::State& state, bool packages) {
   }
   state.counters["real_time_factor"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * sim.time_step(), benchmark::Counter::kIsRate);
+  state.counters["analytic_fraction"] =
+      static_cast<double>(sim.free_flight_steps()) / static_cast<double>(std::max(1, step));
 }
 
 void MujocoStep(benchmark::State& state, bool packages) {
@@ -67,11 +77,15 @@ void MujocoStep(benchmark::State& state, bool packages) {
 void BM_BulletRobot(benchmark::State& state) { BulletStep(state, false); }
 void BM_MujocoRobot(benchmark::State& state) { MujocoStep(state, false); }
 void BM_BulletRobotAndPackages(benchmark::State& state) { BulletStep(state, true); }
+void BM_FreeFlightRobot(benchmark::State& state) { BulletStep(state, false, true); }
+void BM_FreeFlightRobotAndPackages(benchmark::State& state) { BulletStep(state, true, true); }
 void BM_MujocoRobotAndPackages(benchmark::State& state) { MujocoStep(state, true); }
 BENCHMARK(BM_BulletRobot);
 BENCHMARK(BM_MujocoRobot);
 BENCHMARK(BM_BulletRobotAndPackages);
 BENCHMARK(BM_MujocoRobotAndPackages);
+BENCHMARK(BM_FreeFlightRobot);
+BENCHMARK(BM_FreeFlightRobotAndPackages);
 
 }  // namespace
 }  // namespace sortie::peer

@@ -125,6 +125,27 @@ bool AxisAligned(const Eigen::Matrix3d& rotation) {
   return true;
 }
 
+// The parameters [enter, exit] at which the line from `p` (relative to an axis-aligned box's
+// centre) along the direction whose componentwise inverse is `inverse` lies inside the box of
+// half extents `half`; empty (enter > exit) where it misses. `parallel[i]`: the direction has no
+// i component (its inverse is 0 there).
+LineSpan AlignedSlabs(const Eigen::Vector3d& p, const Eigen::Vector3d& half,
+                      const bool (&parallel)[3], const Eigen::Vector3d& inverse) {
+  LineSpan span{-kInfinity, kInfinity};
+  for (int i = 0; i < 3; ++i) {
+    if (parallel[i]) {
+      if (std::abs(p(i)) > half(i)) return {kInfinity, -kInfinity};
+      continue;
+    }
+    double s0 = (-half(i) - p(i)) * inverse(i);
+    double s1 = (half(i) - p(i)) * inverse(i);
+    if (s0 > s1) std::swap(s0, s1);
+    span.enter = std::max(span.enter, s0);
+    span.exit = std::min(span.exit, s1);
+  }
+  return span;
+}
+
 }  // namespace
 
 void SightTest::Box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) {
@@ -156,46 +177,21 @@ void SightTest::AlignedBox(const Eigen::Vector3d& centre, const Eigen::Vector3d&
   if (blocked_) return;
   // The slab method in the world frame, grown by the band, then shrunk by it.
   const Eigen::Vector3d p = from_ - centre;
-  double enter = -kInfinity, exit = kInfinity;
-  for (int i = 0; i < 3; ++i) {
-    const double h = half(i) + kSightBand;
-    if (parallel_[i]) {
-      if (std::abs(p(i)) > h) return;
-      continue;
-    }
-    double s0 = (-h - p(i)) * inverse_(i);
-    double s1 = (h - p(i)) * inverse_(i);
-    if (s0 > s1) std::swap(s0, s1);
-    enter = std::max(enter, s0);
-    exit = std::min(exit, s1);
-    if (enter > exit) return;
-  }
-  if (exit < 0.0 || enter > reach_) return;
-  if (enter <= 0.0) {
+  const Eigen::Vector3d band = Eigen::Vector3d::Constant(kSightBand);
+  const LineSpan grown = AlignedSlabs(p, half + band, parallel_, inverse_);
+  if (grown.enter > grown.exit || grown.exit < 0.0 || grown.enter > reach_) return;
+  if (grown.enter <= 0.0) {
     unsure_ = true;  // starting inside or on it
     return;
   }
-  enter = -kInfinity;
-  exit = kInfinity;
-  for (int i = 0; i < 3; ++i) {
-    const double h = half(i) - kSightBand;
-    if (h <= 0.0) {
-      unsure_ = true;
-      return;
-    }
-    if (parallel_[i]) {
-      if (std::abs(p(i)) > h) {
-        unsure_ = true;
-        return;
-      }
-      continue;
-    }
-    double s0 = (-h - p(i)) * inverse_(i);
-    double s1 = (h - p(i)) * inverse_(i);
-    if (s0 > s1) std::swap(s0, s1);
-    enter = std::max(enter, s0);
-    exit = std::min(exit, s1);
+  if ((half - band).minCoeff() <= 0.0) {
+    unsure_ = true;
+    return;
   }
+  // Through the shrunk box before the limit: blocked for certain; else a graze or an entry
+  // within the band of the limit, left to the ray.
+  const LineSpan shrunk = AlignedSlabs(p, half - band, parallel_, inverse_);
+  const double enter = shrunk.enter, exit = shrunk.exit;
   if (enter <= exit && enter < limit_ - kSightBand) {
     blocked_ = true;
   } else {

@@ -148,17 +148,8 @@ TEST(LineOfSightTest, ThroughTiltedPackagesTheAnalyticDecisionIsTheRays) {
   const WorldDescription world = LoadWorldFile(WorldsDir() / "warehouse.toml");
   Simulation sim(world);
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> angle(-0.6, 0.6);
-  for (int i = 0; i < sim.package_count(); ++i) {
-    Eigen::Isometry3d pose = sim.PackageState(i).pose;
-    pose.linear() = (Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitX()) *
-                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitY()) *
-                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()))
-                        .toRotationMatrix();
-    pose.translation().z() += 0.1;  // lifted off the table, so that it is free to tilt
-    sim.SetPackagePose(i, pose);
-  }
-  sim.Step();  // Bullet's broadphase sees a teleported body after a step
+  testing::TiltPackages(sim, rng, 0.1);  // lifted off the table, so that it is free to tilt
+  sim.Step();                            // Bullet's broadphase sees a teleported body after a step
   Tally tally;
   for (int i = 0; i < sim.package_count(); ++i) {
     const Eigen::Vector3d c = sim.PackageState(i).pose.translation();

@@ -169,17 +169,8 @@ TEST(SurfaceHeightTest, OverTiltedPackagesTheAnalyticHeightIsTheRaysButForItsGra
   const WorldDescription world = LoadWorldFile(WorldsDir() / "warehouse.toml");
   Simulation sim(world);
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> angle(-0.6, 0.6);
-  for (int i = 0; i < sim.package_count(); ++i) {
-    Eigen::Isometry3d pose = sim.PackageState(i).pose;
-    pose.linear() = (Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitX()) *
-                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitY()) *
-                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()))
-                        .toRotationMatrix();
-    pose.translation().z() += 0.2;  // lifted off the table, tilted
-    sim.SetPackagePose(i, pose);
-  }
-  sim.Step();  // Bullet's broadphase sees a teleported body after a step
+  testing::TiltPackages(sim, rng, 0.2);  // lifted off the table, tilted
+  sim.Step();                            // Bullet's broadphase sees a teleported body after a step
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   int looks = 0, on_package = 0, agree = 0, grazes = 0;
   double worst_graze = 0.0;  // m, the ray's hit from the nearest package

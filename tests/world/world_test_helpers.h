@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <optional>
+#include <random>
 #include <string>
 
 #include "world/simulation.h"
@@ -23,6 +24,21 @@ inline WorldDescription IdealWarehouse() {
   WorldDescription world = LoadWorldFile(WorldsDir() / "warehouse.toml");
   world.plant = PlantDescription{};
   return world;
+}
+
+// Every package of `sim` lifted by `lift` (m) off where it rests and turned by random angles of
+// up to 0.6 rad about x, y and z (seeded by `rng`): boxes in every orientation, free to tilt.
+inline void TiltPackages(Simulation& sim, std::mt19937_64& rng, double lift) {
+  std::uniform_real_distribution<double> angle(-0.6, 0.6);
+  for (int i = 0; i < sim.package_count(); ++i) {
+    Eigen::Isometry3d pose = sim.PackageState(i).pose;
+    pose.linear() = (Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()))
+                        .toRotationMatrix();
+    pose.translation().z() += lift;
+    sim.SetPackagePose(i, pose);
+  }
 }
 
 // A 6 x 6 x 3 m room with no objects; the robot starts landed at the origin.

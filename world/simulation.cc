@@ -633,14 +633,7 @@ struct Simulation::Impl {
                                robot.attach_parallel_tolerance))) {
       return false;
     }
-    const Package& package = world.packages[static_cast<std::size_t>(index)];
-    const Eigen::Isometry3d plate =
-        FromBullet(packages[static_cast<std::size_t>(index)]->getWorldTransform()) *
-        package.plate_in_package;
-    const Eigen::Vector3d normal = plate.linear().col(2);
-    const Eigen::Vector3d offset = effector.translation() - plate.translation();
-    const double perpendicular = offset.dot(normal);
-    const double parallel = (offset - perpendicular * normal).norm();
+    const auto [normal, perpendicular, parallel] = PlateOffsetOf(index, effector.translation());
     const double facing = -effector.linear().col(2).dot(normal);
     // Slightly behind the plate surface is allowed: contacts penetrate by a few millimetres.
     return perpendicular >= -0.005 && perpendicular <= robot.attach_perpendicular_tolerance &&
@@ -654,16 +647,24 @@ struct Simulation::Impl {
     return std::nullopt;
   }
 
-  // Perpendicular and parallel offsets of the end effector from a package's plate centre.
-  std::pair<double, double> PlateOffsets(int index) const {
+  // Where a point (the end effector) lies from package `index`'s plate centre: along the plate's
+  // normal (out of the package) and across it.
+  struct PlateOffset {
+    Eigen::Vector3d normal;
+    double perpendicular = 0.0;
+    double parallel = 0.0;
+  };
+  PlateOffset PlateOffsetOf(int index, const Eigen::Vector3d& point) const {
     const Package& package = world.packages[static_cast<std::size_t>(index)];
     const Eigen::Isometry3d plate =
         FromBullet(packages[static_cast<std::size_t>(index)]->getWorldTransform()) *
         package.plate_in_package;
-    const Eigen::Vector3d normal = plate.linear().col(2);
-    const Eigen::Vector3d offset = EndEffector().translation() - plate.translation();
-    const double perpendicular = offset.dot(normal);
-    return {perpendicular, (offset - perpendicular * normal).norm()};
+    PlateOffset result;
+    result.normal = plate.linear().col(2);
+    const Eigen::Vector3d offset = point - plate.translation();
+    result.perpendicular = offset.dot(result.normal);
+    result.parallel = (offset - result.perpendicular * result.normal).norm();
+    return result;
   }
 
   void Attach(int index) {
@@ -674,7 +675,8 @@ struct Simulation::Impl {
       const Eigen::Isometry3d pose = FromBullet(package.getWorldTransform());
       const Eigen::Vector3d normal = (pose * description.plate_in_package).linear().col(2);
       Eigen::Isometry3d snapped = pose;
-      snapped.translation() += PlateOffsets(index).first * normal;
+      snapped.translation() +=
+          PlateOffsetOf(index, EndEffector().translation()).perpendicular * normal;
       package.setWorldTransform(ToBullet(snapped));
       package.setCenterOfMassTransform(ToBullet(snapped));
     }
@@ -911,14 +913,7 @@ struct Simulation::Impl {
       if (BeyondPlate(i, effector.translation(), std::hypot(0.005, 0.5 * package.plate_size))) {
         continue;
       }
-      // PlateOffsets(i), with the end effector and the plate's frame evaluated once.
-      const Eigen::Isometry3d plate =
-          FromBullet(packages[static_cast<std::size_t>(i)]->getWorldTransform()) *
-          package.plate_in_package;
-      const Eigen::Vector3d plate_normal = plate.linear().col(2);
-      const Eigen::Vector3d offset = effector.translation() - plate.translation();
-      const double perpendicular = offset.dot(plate_normal);
-      const double parallel = (offset - perpendicular * plate_normal).norm();
+      const auto [plate_normal, perpendicular, parallel] = PlateOffsetOf(i, effector.translation());
       if (perpendicular >= -0.005 && perpendicular <= 0.004 &&
           parallel <= 0.5 * package.plate_size &&
           -face_normal.dot(plate_normal) >= std::cos(robot.attach_max_angle)) {
